@@ -2,7 +2,7 @@
 
 Prints the median wall time (many repetitions, after warm-up) of ``contact.fastsim.fastsim_batch``
 for 8 contacts at 10x10 and 20x20 cells, called from Python (as a coupling callback would) and from
-inside compiled code (the kernel cost alone), plus the Python-level ``fastsim()`` wrapper for
+inside compiled code (the kernel cost alone), plus the Python-level ``creep_forces()`` wrapper for
 reference.  Targets (DESIGN Sec. 7): <= 10 us at 10x10 and <= 30 us at 20x20 per call.
 
 Run: ``.venv/bin/python bench/contact.py`` (from the project root).
@@ -21,7 +21,7 @@ from numba import njit
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from contact import kalker  # noqa: E402
-from contact.fastsim import N_OUT, fastsim, fastsim_batch  # noqa: E402
+from contact.fastsim import N_OUT, creep_forces, fastsim_batch  # noqa: E402
 
 
 def _cpu_model() -> str:
@@ -83,11 +83,11 @@ def _median_in_compiled(args, nx, ny, out, reps=20, n_rep=3000):
 
 def _median_wrapper(args, nx, ny, n_rep=2000):
     a, b, N, mu, G, _, _, _, xi, eta, phi, speed = args
-    fastsim(a, b, N, mu, G, 0.28, xi, eta, phi, speed=speed, nx=nx, ny=ny)
+    creep_forces(a, b, N, mu, G, 0.28, xi, eta, phi, speed=speed, nx=nx, ny=ny)
     times = np.empty(n_rep)
     for k in range(n_rep):
         t0 = time.perf_counter_ns()
-        fastsim(a, b, N, mu, G, 0.28, xi, eta, phi, speed=speed, nx=nx, ny=ny)
+        creep_forces(a, b, N, mu, G, 0.28, xi, eta, phi, speed=speed, nx=nx, ny=ny)
         times[k] = time.perf_counter_ns() - t0
     return float(np.median(times)) * 1e-3
 
@@ -102,7 +102,7 @@ def main() -> None:
         t_jit = _median_in_compiled(args, nx, ny, out)
         t_wrap = _median_wrapper(args, nx, ny)
         print(f"  {nx}x{ny}: kernel called from Python {t_py:7.2f} us | kernel inside compiled loop "
-              f"{t_jit:7.2f} us | fastsim() wrapper {t_wrap:8.1f} us | target {target:.0f} us")
+              f"{t_jit:7.2f} us | creep_forces() wrapper {t_wrap:8.1f} us | target {target:.0f} us")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Benchmark of the post-processing of one 500 m single-pass run (issue #5 target: <= 10 s, <= 2 GB).
 
 A synthetic run log with all 8 wheel contacts logged at dt = 7e-5 s over 500 m at 50 km/h
-(500 / 13.889 / 7e-5 = 514,286 steps) is written once with `cosim.log.synthetic_run` (normal-force
+(500 / 13.889 / 7e-5 = 514,286 steps) is written once with `tests.helpers.synthetic_run` (normal-force
 ripple at the sleeper-passing frequency so that the spectra are not trivial), then a fresh process
 times, three times each:
 
@@ -56,7 +56,7 @@ def _scenario():
 
 
 def write_log(path: Path, n_steps: int) -> None:
-    from cosim.log import synthetic_run
+    from tests.helpers import synthetic_run  # the test suite's synthetic log (not a library function)
 
     synthetic_run(path, n_steps=n_steps, scenario=_scenario(), ripple=0.05)
 
@@ -130,7 +130,7 @@ def main() -> int:
             )
         # warm the numba cache of the wear kernel so that compilation is not timed
         warm = (
-            "import numpy as np; from cosim.post.wear import deposit_wear; "
+            "import numpy as np; from cosim.post.wear_depth import deposit_wear; "
             "deposit_wear(np.arange(10) * 1e-3, [4e-3], [5e-3], [1e-3], [1e-6], [1e-12])"
         )
         subprocess.run([sys.executable, "-c", warm], check=True, env=env)

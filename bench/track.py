@@ -27,6 +27,7 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without install
 
 from track_models import DiscreteTrack  # noqa: E402
+from track_models.modal import ModalRail  # noqa: E402
 
 REPEATS = 3
 
@@ -87,15 +88,15 @@ def bench_modal_extraction(f_max: float = 2500.0) -> tuple[float, int]:
 
 
 def bench_modal_model_build(f_max: float = 2500.0) -> float:
-    """Median time [s] of modal_model(2.5 kHz) after modes: damping projection, residual, diagonalisation."""
+    """Median time [s] of ModalRail.from_track(2.5 kHz) after modes: damping, residual, diagonalisation."""
     track = DiscreteTrack(radius=300.0)
     track.modes(f_max)
-    return _median_time(lambda: track.modal_model(f_max))
+    return _median_time(lambda: ModalRail.from_track(track, f_max))
 
 
 def bench_modal_step(radius: float = 300.0, direction: str = "vertical", n_steps: int = 5000) -> float:
     """Median time [us] of one ModalRail.step with 4 wheel loads (60 m, modes to 2.5 kHz, full damping)."""
-    model = DiscreteTrack(radius=radius).modal_model(2500.0)
+    model = ModalRail.from_track(DiscreteTrack(radius=radius), 2500.0)
     dt, speed = 7e-5, 50.0 / 3.6
     x0 = np.array([15.0, 17.5, 30.0, 32.5])
     force = (
@@ -115,7 +116,7 @@ def bench_modal_step(radius: float = 300.0, direction: str = "vertical", n_steps
 
 def bench_modal_predict(n_calls: int = 2000) -> float:
     """Median time [us] of one ModalRail.predict (4 wheels, both directions, straight 60 m track)."""
-    model = DiscreteTrack().modal_model(2500.0)
+    model = ModalRail.from_track(DiscreteTrack(), 2500.0)
     x0 = np.array([15.0, 17.5, 30.0, 32.5])
     model.predict(7e-5, x0, "both")
 

@@ -26,6 +26,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from track_models import analytic, periodic  # noqa: E402
+from track_models.discrete import DiscreteTrack  # noqa: E402
 from track_models.sections import CHN60  # noqa: E402
 
 FREQS = np.linspace(10.0, 3000.0, 2000)
@@ -62,16 +63,9 @@ def main() -> None:
             21,
         ),
     }
-    try:
-        from track_models.discrete import DiscreteTrack
-    except ImportError:
-        DiscreteTrack = None
-    if DiscreteTrack is not None:
-        track = DiscreteTrack(
-            section=CHN60, sleeper_spacing=D_F, n_bays=100, kz=KZ, cz=CZ, max_frequency=3000.0
-        )
-        few = FREQS[::10]
-        cases["FE rail 100 bays (200 f)"] = (lambda: track.receptance(few, track.midspan_position()), 3)
+    track = DiscreteTrack(section=CHN60, sleeper_spacing=D_F, n_bays=100, kz=KZ, cz=CZ, max_frequency=3000.0)
+    few = FREQS[::10]
+    cases["FE rail 100 bays (200 f)"] = (lambda: track.receptance(few, track.midspan_position()), 3)
     print(
         f"machine: {platform.node()} {platform.machine()} {platform.processor() or ''} "
         f"{os.cpu_count()} cpus, python {platform.python_version()}, numpy {np.__version__}"

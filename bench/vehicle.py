@@ -35,9 +35,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from cosim.coupling import CouplingOptions  # noqa: E402
-from cosim.run import build_simulation, integrate  # noqa: E402
+from contact.model import CouplingOptions  # noqa: E402
+from cosim.assembly import build_simulation  # noqa: E402
 from cosim.scenario import Scenario  # noqa: E402
+from cosim.timeloop import integrate  # noqa: E402
 
 
 def _cpu() -> str:

@@ -83,12 +83,14 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from quantities import array, choice, integer
+
 from . import kalker
 
 __all__ = [
     "FastsimResult",
     "FastsimFields",
-    "fastsim",
+    "creep_forces",
     "fastsim_batch",
     "fastsim_batch_fields",
     "creep_curves",
@@ -356,7 +358,7 @@ def fastsim_batch(a, b, N, mu, G, C11, C22, C23, xi_x, xi_y, phi, speed, nx, ny,
     flexibility : int  FLEXIBILITY_CODES value (0 weighted, 1 original, 2 blended).
     bound : int  BOUND_CODES value (0 parabolic, 1 elliptic).
 
-    The inputs are not validated here (speed); ``fastsim()`` validates and then calls this kernel.
+    The inputs are not validated here (speed); ``creep_forces()`` validates and then calls this kernel.
     Allocations: three small work arrays per call (grid factors), none per contact.
     """
     strip_work = np.empty((_N_WORK_STRIP, ny))
@@ -450,47 +452,15 @@ class FastsimResult:
     fields: FastsimFields | None = None
 
     def __post_init__(self):
-        if self.flexibility not in FLEXIBILITY_CODES:
-            raise ValueError(f"unknown flexibility {self.flexibility!r}; known: {sorted(FLEXIBILITY_CODES)}")
-        if self.traction_bound not in BOUND_CODES:
-            raise ValueError(f"unknown traction_bound {self.traction_bound!r}; known: {sorted(BOUND_CODES)}")
-
-
-def _array(name, value):
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number or array, got {value!r}") from exc
-    if np.any(np.isnan(arr)):
-        raise ValueError(f"{name} must not be NaN, got {value!r}")
-    if np.any(np.isinf(arr)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return arr
-
-
-def _first_bad(arr, mask):
-    return arr[mask].flat[0] if arr.ndim else float(arr)
-
-
-def _check_grid(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} must be an integer >= 2, got {value!r}")
-    if value < 2:
-        raise ValueError(f"{name} must be >= 2, got {value!r}")
-    return int(value)
-
-
-def _check_option(name, value, known):
-    if value not in known:
-        raise ValueError(f"unknown {name} {value!r}; known: {', '.join(sorted(known))}")
-    return known[value]
+        choice("flexibility", self.flexibility, sorted(FLEXIBILITY_CODES))
+        choice("traction_bound", self.traction_bound, sorted(BOUND_CODES))
 
 
 def _scalar_or_array(x):
     return x[()] if x.ndim == 0 else x
 
 
-def fastsim(a, b, normal_force, mu, G, nu, xi_x, xi_y, phi, speed=1.0, nx=10, ny=10,
+def creep_forces(a, b, normal_force, mu, G, nu, xi_x, xi_y, phi, speed=1.0, nx=10, ny=10,
             flexibility="weighted", traction_bound="parabolic", fields=False) -> FastsimResult:
     """FASTSIM creep forces, spin moment, friction power and slip for Hertzian contact(s).
 
@@ -519,28 +489,20 @@ def fastsim(a, b, normal_force, mu, G, nu, xi_x, xi_y, phi, speed=1.0, nx=10, ny
     -------
     FastsimResult
     """
-    flex_code = _check_option("flexibility", flexibility, FLEXIBILITY_CODES)
-    bound_code = _check_option("traction_bound", traction_bound, BOUND_CODES)
-    nx = _check_grid("nx", nx)
-    ny = _check_grid("ny", ny)
-    a = _array("a", a)
-    b = _array("b", b)
-    fn = _array("normal_force", normal_force)
-    mu = _array("mu", mu)
-    G = _array("G", G)
-    nu = _array("nu", nu)
-    xi_x = _array("xi_x", xi_x)
-    xi_y = _array("xi_y", xi_y)
-    phi = _array("phi", phi)
-    speed = _array("speed", speed)
-    for name, arr, unit in (("a", a, "m"), ("b", b, "m"), ("mu", mu, ""), ("G", G, "Pa")):
-        bad = ~(arr > 0)
-        if np.any(bad):
-            raise ValueError(f"{name} must be > 0{' ' + unit if unit else ''}, got {_first_bad(arr, bad)!r}")
-    for name, arr, unit in (("normal_force", fn, "N"), ("speed", speed, "m/s")):
-        bad = arr < 0
-        if np.any(bad):
-            raise ValueError(f"{name} must be >= 0 {unit}, got {_first_bad(arr, bad)!r}")
+    flex_code = FLEXIBILITY_CODES[choice("flexibility", flexibility, sorted(FLEXIBILITY_CODES))]
+    bound_code = BOUND_CODES[choice("traction_bound", traction_bound, sorted(BOUND_CODES))]
+    nx = integer("nx", nx, minimum=2)
+    ny = integer("ny", ny, minimum=2)
+    xi_x = array("xi_x", xi_x)
+    xi_y = array("xi_y", xi_y)
+    phi = array("phi", phi, "1/m")
+    nu = array("nu", nu)
+    a = array("a", a, "m", minimum=0.0, strict_minimum=True)
+    b = array("b", b, "m", minimum=0.0, strict_minimum=True)
+    mu = array("mu", mu, minimum=0.0, strict_minimum=True)
+    G = array("G", G, "Pa", minimum=0.0, strict_minimum=True)
+    fn = array("normal_force", normal_force, "N", minimum=0.0)
+    speed = array("speed", speed, "m/s", minimum=0.0)
     arrays = np.broadcast_arrays(a, b, fn, mu, G, nu, xi_x, xi_y, phi, speed)
     shape = arrays[0].shape
     flat = [np.ascontiguousarray(x, dtype=np.float64).ravel() for x in arrays]
@@ -639,7 +601,7 @@ def creep_curves(a_over_b=(0.3, 1.0, 3.0), c=6.0e-3, normal_force=50e3, mu=0.35,
         3 mu N / (G c^2 C) of the shapes (Kalker/Vermeulen-Johnson scale).
     n_points : int  Number of creepage values from -creepage_max to +creepage_max.
     nx, ny : int  FASTSIM grid.
-    flexibility, traction_bound : str  As for ``fastsim``.
+    flexibility, traction_bound : str  As for ``creep_forces``.
 
     Returns
     -------
@@ -659,9 +621,9 @@ def creep_curves(a_over_b=(0.3, 1.0, 3.0), c=6.0e-3, normal_force=50e3, mu=0.35,
     B = b[:, None]
     S = s[None, :]
     zero = np.zeros_like(S)
-    lat = fastsim(A, B, normal_force, mu, G, nu, zero, S, zero, nx=nx, ny=ny, flexibility=flexibility,
+    lat = creep_forces(A, B, normal_force, mu, G, nu, zero, S, zero, nx=nx, ny=ny, flexibility=flexibility,
                   traction_bound=traction_bound)
-    lon = fastsim(A, B, normal_force, mu, G, nu, S, zero, zero, nx=nx, ny=ny, flexibility=flexibility,
+    lon = creep_forces(A, B, normal_force, mu, G, nu, S, zero, zero, nx=nx, ny=ny, flexibility=flexibility,
                   traction_bound=traction_bound)
     mun = mu * normal_force
     return {

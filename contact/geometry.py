@@ -47,6 +47,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from quantities import array, nonnegative, number, positive
+
 from .profiles import Profile, incline
 
 logger = logging.getLogger(__name__)
@@ -106,17 +108,12 @@ def hertz_curvatures(rolling_radius, contact_angle, wheel_curvature, rail_curvat
     (A, B) : arrays  [1/m]. Not clamped: ``A <= 0`` or ``B <= 0`` means a conformal (or non-Hertzian)
     contact; :func:`wheel_rail_lookup` clamps to :data:`MIN_CURVATURE_COEFFICIENT` and flags it.
     """
-    r = np.asarray(rolling_radius, dtype=float)
-    delta = np.asarray(contact_angle, dtype=float)
-    if np.any(~np.isfinite(r)) or np.any(r <= 0.0):
-        bad = np.ravel(r)[~(np.ravel(r) > 0.0)][:3]
-        raise ValueError(f"rolling_radius must be finite and > 0 m, got {bad}")
-    if np.any(~np.isfinite(delta)) or np.any(np.abs(delta) >= math.pi / 2):
-        raise ValueError("contact_angle must be finite with |contact_angle| < pi/2 rad")
-    kw = np.asarray(wheel_curvature, dtype=float)
-    kr = np.asarray(rail_curvature, dtype=float)
-    if np.any(~np.isfinite(kw)) or np.any(~np.isfinite(kr)):
-        raise ValueError("wheel_curvature and rail_curvature must be finite")
+    r = array("rolling_radius", rolling_radius, "m", minimum=0.0, strict_minimum=True)
+    delta = array("contact_angle", contact_angle, "rad")
+    if np.any(np.abs(delta) >= math.pi / 2):
+        raise ValueError("contact_angle must satisfy |contact_angle| < pi/2 rad")
+    kw = array("wheel_curvature", wheel_curvature, "1/m")
+    kr = array("rail_curvature", rail_curvature, "1/m")
     a = np.cos(delta) / (2.0 * r)  # Johnson (1985) Sec. 4.1, A: wheel normal curvature along the circle
     b = 0.5 * (kw + kr)            # Johnson (1985) Sec. 4.1, B: transverse profile curvatures
     return a, b
@@ -140,8 +137,7 @@ def gauge_point(rail: Profile, depth: float = GAUGE_MEASURING_DEPTH) -> tuple[fl
     """
     if rail.kind != "rail":
         raise ValueError(f"gauge_point needs a rail profile, got kind={rail.kind!r} ({rail.name})")
-    if not (math.isfinite(depth) and depth > 0.0):
-        raise ValueError(f"depth must be > 0 m, got {depth}")
+    positive("depth", depth, "m")
     y_top, z_top = _top_of_rail(rail)
     target = z_top - depth
     lowest = z_top - rail.height(rail.y_min)
@@ -162,8 +158,7 @@ def rail_lateral_offset(rail: Profile, gauge: float = 1.435) -> float:
 
     The rails are placed so that their gauge points (:func:`gauge_point`) are ``gauge`` apart.
     """
-    if not (math.isfinite(gauge) and gauge > 0.0):
-        raise ValueError(f"gauge must be > 0 m, got {gauge}")
+    positive("gauge", gauge, "m")
     y_g, _ = gauge_point(rail)
     return 0.5 * gauge - y_g
 
@@ -389,8 +384,7 @@ class ContactTable:
         jump of S1002 / UIC60 1:40 near y = 0.2 mm); they are not implemented here. Delta r(y) is
         linearly interpolated in the table; the integral uses 4096 equally spaced angles.
         """
-        if not (math.isfinite(amplitude) and amplitude > 0.0):
-            raise ValueError(f"amplitude must be > 0 m, got {amplitude}")
+        positive("amplitude", amplitude, "m")
         if amplitude > min(-self.y[0], self.y[-1]) + 1e-12:
             raise ValueError(f"amplitude {amplitude} m exceeds the table range [{self.y[0]}, {self.y[-1]}] m")
         theta = np.linspace(0.0, 2.0 * math.pi, 4096, endpoint=False)
@@ -434,16 +428,6 @@ def _y_grid(y_range) -> np.ndarray:
     return y
 
 
-def _check_positive(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"{name} must be > 0 m, got {value}")
-    return v
-
-
 def _check_profiles(wheel: Profile, rail: Profile) -> None:
     if not isinstance(wheel, Profile) or wheel.kind != "wheel":
         raise ValueError(f"wheel must be a wheel Profile, got {wheel!r}")
@@ -451,11 +435,9 @@ def _check_profiles(wheel: Profile, rail: Profile) -> None:
         raise ValueError(f"rail must be a rail Profile, got {rail!r}")
 
 
-def _check_cant(rail_cant: float) -> float:
-    c = float(rail_cant)
-    if not (math.isfinite(c) and abs(c) <= 0.2):
-        raise ValueError(f"rail_cant must be a finite slope with |rail_cant| <= 0.2, got {rail_cant}")
-    return c
+def _rail_cant(rail_cant: float) -> float:
+    """The rail inclination as a float, a slope within +-0.2 [-]."""
+    return number("rail_cant", rail_cant, minimum=-0.2, maximum=0.2)
 
 
 def _second_points(g: np.ndarray, i0: np.ndarray, wheel_y: np.ndarray, tolerance: float):
@@ -498,14 +480,12 @@ def contact_table(wheel: Profile, rail: Profile, gauge: float = 1.435, flange_ba
     ContactTable
     """
     _check_profiles(wheel, rail)
-    gauge = _check_positive("gauge", gauge)
-    flange_back = _check_positive("flange_back", flange_back)
-    wheel_radius = _check_positive("wheel_radius", wheel_radius)
-    flange_back_to_taping = _check_positive("flange_back_to_taping", flange_back_to_taping)
-    tol = float(second_point_tolerance)
-    if not (math.isfinite(tol) and tol >= 0.0):
-        raise ValueError(f"second_point_tolerance must be >= 0 m, got {second_point_tolerance}")
-    cant = _check_cant(rail_cant)
+    gauge = positive("gauge", gauge, "m")
+    flange_back = positive("flange_back", flange_back, "m")
+    wheel_radius = positive("wheel_radius", wheel_radius, "m")
+    flange_back_to_taping = positive("flange_back_to_taping", flange_back_to_taping, "m")
+    tol = nonnegative("second_point_tolerance", second_point_tolerance, "m")
+    cant = _rail_cant(rail_cant)
     if flange_back >= gauge:
         raise ValueError(f"flange_back ({flange_back} m) must be smaller than gauge ({gauge} m)")
     y = _y_grid(y_range)
@@ -691,8 +671,8 @@ def wheel_rail_lookup(wheel: Profile, rail: Profile, rail_cant: float = 1.0 / 40
         (section C) of EN 13715. Give the equivalent point for other wheels.
     """
     _check_profiles(wheel, rail)
-    wheel_radius = _check_positive("wheel_radius", wheel_radius)
-    cant = _check_cant(rail_cant)
+    wheel_radius = positive("wheel_radius", wheel_radius, "m")
+    cant = _rail_cant(rail_cant)
     grid = _lookup_grid(dy)
     laid = incline(rail, cant)
     s = _Sampled.build(wheel, laid)

@@ -36,6 +36,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import ellipe, ellipk, elliprd
 
+from quantities import array, number, positive
+
 __all__ = [
     "HertzContact",
     "ellipse",
@@ -50,45 +52,13 @@ _STEEL_E = 2.1e11
 _STEEL_NU = 0.28
 
 
-# --------------------------------------------------------------------------------------------------
-# validation helpers
-# --------------------------------------------------------------------------------------------------
-def _as_float_array(name: str, value) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number or array of real numbers, got {value!r}") from exc
-    if np.any(np.isnan(arr)):
-        raise ValueError(f"{name} must not be NaN, got {value!r}")
-    return arr
-
-
-def _require_positive(name: str, value, unit: str) -> np.ndarray:
-    arr = _as_float_array(name, value)
-    bad = ~(arr > 0) | ~np.isfinite(arr)
-    if np.any(bad):
-        offending = arr[bad].flat[0] if arr.ndim else float(arr)
-        raise ValueError(f"{name} must be > 0 {unit} and finite, got {offending!r}")
-    return arr
-
-
-def _require_nonnegative(name: str, value, unit: str) -> np.ndarray:
-    arr = _as_float_array(name, value)
-    bad = ~(arr >= 0) | ~np.isfinite(arr)
-    if np.any(bad):
-        offending = arr[bad].flat[0] if arr.ndim else float(arr)
-        raise ValueError(f"{name} must be >= 0 {unit} and finite, got {offending!r}")
-    return arr
-
-
-def _check_material(E, nu) -> tuple[float, float]:
-    E = float(_require_positive("E", E, "Pa"))
-    nu_arr = _as_float_array("nu", nu)
+def _material(E, nu) -> tuple[float, float]:
+    """E > 0 [Pa] and a scalar Poisson ratio in [0, 0.5) (a compressible solid) as floats."""
+    E = float(array("E", E, "Pa", minimum=0.0, strict_minimum=True))
+    nu_arr = array("nu", nu, allow_inf=True)
     if nu_arr.ndim != 0:
         raise ValueError(f"nu must be a scalar Poisson ratio, got array of shape {nu_arr.shape}")
-    nu = float(nu_arr)
-    if not (0.0 <= nu < 0.5):
-        raise ValueError(f"nu must be in [0, 0.5) for a compressible solid, got {nu!r}")
+    nu = number("nu", float(nu_arr), minimum=0.0, maximum=0.5, strict_maximum=True)
     return E, nu
 
 
@@ -110,7 +80,7 @@ def effective_modulus(E: float = _STEEL_E, nu: float = _STEEL_NU) -> float:
     float  E* = E / (2 (1 - nu**2)) [Pa]  (Johnson 1985, Sec. 4.2: 1/E* = sum (1 - nu_i^2)/E_i,
     here with equal materials).
     """
-    E, nu = _check_material(E, nu)
+    E, nu = _material(E, nu)
     return E / (2.0 * (1.0 - nu * nu))
 
 
@@ -137,9 +107,7 @@ def semi_axis_ratio(curvature_ratio) -> np.ndarray:
     -------
     ndarray  g = b_minor / a_major in (0, 1] [-]; exactly 1 for curvature_ratio == 1.
     """
-    ratio = _as_float_array("curvature_ratio", curvature_ratio)
-    if np.any(~(ratio >= 1.0)) or np.any(~np.isfinite(ratio)):
-        raise ValueError(f"curvature_ratio must be finite and >= 1, got {curvature_ratio!r}")
+    ratio = array("curvature_ratio", curvature_ratio, minimum=1.0)
     ratio = np.atleast_1d(ratio)
     target = np.log(ratio)
     g_out = np.ones_like(ratio)
@@ -215,7 +183,7 @@ def hertz_coefficients(theta):
     -------
     (m, n, r) : tuple of float or arrays  Major-axis, minor-axis and approach coefficients [-].
     """
-    th = _as_float_array("theta", theta)
+    th = array("theta", theta, "rad", allow_inf=True)
     if np.any(~(th > 0.0)) or np.any(~(th <= 0.5 * math.pi + 1e-15)):
         raise ValueError(f"theta must be in (0, pi/2] rad, got {theta!r}")
     cos_t = np.clip(np.cos(np.minimum(th, 0.5 * math.pi)), 0.0, 1.0)
@@ -260,8 +228,7 @@ class HertzContact:
         shapes = {np.shape(getattr(self, f)) for f in ("a", "b", "penetration", "p0", "normal_force")}
         if len(shapes) != 1:
             raise ValueError(f"HertzContact fields must share one shape, got shapes {sorted(shapes)}")
-        if not self.e_star > 0:
-            raise ValueError(f"e_star must be > 0 Pa, got {self.e_star!r}")
+        positive("e_star", self.e_star, "Pa", allow_inf=True)
 
     @property
     def c(self):
@@ -287,10 +254,10 @@ class HertzContact:
 
 
 def _geometry(A, B, E, nu):
-    A = _require_positive("A", A, "1/m")
-    B = _require_positive("B", B, "1/m")
+    A = array("A", A, "1/m", minimum=0.0, strict_minimum=True)
+    B = array("B", B, "1/m", minimum=0.0, strict_minimum=True)
     A, B = np.broadcast_arrays(A, B)
-    E, nu = _check_material(E, nu)
+    E, nu = _material(E, nu)
     e_star = E / (2.0 * (1.0 - nu * nu))  # identical materials (Johnson 1985, Sec. 4.2)
     ratio = np.maximum(A, B) / np.minimum(A, B)
     g = semi_axis_ratio(ratio).reshape(ratio.shape)
@@ -338,7 +305,7 @@ def ellipse(A, B, normal_force, E: float = _STEEL_E, nu: float = _STEEL_NU) -> H
     HertzContact  a along x, b along y, penetration, p0, normal_force (arrays broadcast together).
     """
     A, B, e_star, coef_a, coef_b, m, n, r = _geometry(A, B, E, nu)
-    N = _require_nonnegative("normal_force", normal_force, "N")
+    N = array("normal_force", normal_force, "N", minimum=0.0)
     A, B, coef_a, coef_b, m, n, r, N = np.broadcast_arrays(A, B, coef_a, coef_b, m, n, r, N)
     apb = A + B
     s = np.cbrt(3.0 * N / (4.0 * e_star * apb))  # Timoshenko & Goodier length scale
@@ -362,7 +329,7 @@ def from_penetration(A, B, penetration, E: float = _STEEL_E, nu: float = _STEEL_
     HertzContact  with normal_force = (4/3) E* s^3 (A + B), s = sqrt(penetration / (r (A + B))).
     """
     A, B, e_star, coef_a, coef_b, m, n, r = _geometry(A, B, E, nu)
-    delta = _require_nonnegative("penetration", penetration, "m")
+    delta = array("penetration", penetration, "m", minimum=0.0)
     A, B, coef_a, coef_b, m, n, r, delta = np.broadcast_arrays(A, B, coef_a, coef_b, m, n, r, delta)
     apb = A + B
     s = np.sqrt(delta / (r * apb))

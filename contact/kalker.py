@@ -47,6 +47,8 @@ import math
 
 import numpy as np
 
+from quantities import array
+
 __all__ = ["coefficients", "A_OVER_B_RANGE", "NU_RANGE", "TABLE_G", "TABLE_NU"]
 
 A_OVER_B_RANGE = (0.05, 20.0)
@@ -129,16 +131,10 @@ def _asymptotes(case: np.ndarray, g: np.ndarray, nu: np.ndarray):
     )
 
 
-def _check(a_over_b, nu) -> tuple[np.ndarray, np.ndarray]:
-    try:
-        r = np.asarray(a_over_b, dtype=float)
-        v = np.asarray(nu, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"a_over_b and nu must be real numbers, got {a_over_b!r}, {nu!r}") from exc
-    if np.any(np.isnan(r)):
-        raise ValueError(f"a_over_b must not be NaN, got {a_over_b!r}")
-    if np.any(np.isnan(v)):
-        raise ValueError(f"nu must not be NaN, got {nu!r}")
+def _inputs(a_over_b, nu) -> tuple[np.ndarray, np.ndarray]:
+    """a/b and nu as broadcast float arrays, within ``A_OVER_B_RANGE`` and ``NU_RANGE``."""
+    r = array("a_over_b", a_over_b, allow_inf=True)
+    v = array("nu", nu, allow_inf=True)
     lo, hi = A_OVER_B_RANGE
     bad = (r < lo) | (r > hi)
     if np.any(bad):
@@ -165,7 +161,7 @@ def coefficients(a_over_b, nu):
     ------
     ValueError  a_over_b or nu outside the ranges above, or NaN.
     """
-    r, v = _check(a_over_b, nu)
+    r, v = _inputs(a_over_b, nu)
     scalar = r.ndim == 0
     r = np.atleast_1d(r).astype(float)
     v = np.atleast_1d(v).astype(float)

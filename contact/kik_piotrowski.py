@@ -95,6 +95,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.special import ellipk, elliprd
 
+from quantities import array, integer, nonnegative, number
+
 from . import hertz
 from .geometry import NO_CONTACT_HEIGHT, WheelRailLookup, wheel_rail_lookup
 from .profiles import Profile, incline
@@ -134,30 +136,16 @@ class PatchOutsideSamplesError(ValueError):
 
 
 # --------------------------------------------------------------------------------------------------
-# validation helpers
+# inputs
 # --------------------------------------------------------------------------------------------------
-def _finite_array(name: str, value, unit: str) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number or array [{unit}], got {value!r}") from exc
-    if not np.all(np.isfinite(arr)):
-        bad = arr[~np.isfinite(arr)].flat[0]
-        raise ValueError(f"{name} must be finite [{unit}], got {bad!r}")
-    return arr
+def _epsilon(epsilon) -> float:
+    """The virtual penetration ratio (virtual / real penetration) as a float in (0, 1] [-]."""
+    return number("epsilon", float(array("epsilon", epsilon)), minimum=0.0, strict_minimum=True, maximum=1.0)
 
 
-def _check_epsilon(epsilon) -> float:
-    eps = float(_finite_array("epsilon", epsilon, "-"))
-    if not 0.0 < eps <= 1.0:
-        raise ValueError(f"epsilon must be in (0, 1] (virtual / real penetration), got {epsilon!r}")
-    return eps
-
-
-def _check_strips(n_strips) -> int:
-    if isinstance(n_strips, bool) or not isinstance(n_strips, (int, np.integer)) or n_strips < 4:
-        raise ValueError(f"n_strips must be an integer >= 4, got {n_strips!r}")
-    return int(n_strips)
+def _strip_model(E, nu, epsilon, n_strips) -> tuple[float, float, int]:
+    """(E* [Pa], epsilon [-], n_strips) of a strip solution, checked (``hertz.effective_modulus``)."""
+    return hertz.effective_modulus(E, nu), _epsilon(epsilon), integer("n_strips", n_strips, minimum=4)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -211,9 +199,7 @@ class KPContact:
                 raise ValueError(f"KPContact.{name} must have the shape of patch_y {n}, "
                                  f"got {np.shape(getattr(self, name))}")
         for name in ("normal_force", "area", "a_eq", "b_eq", "p0", "strip_width"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"KPContact.{name} must be finite and >= 0, got {value!r}")
+            nonnegative(f"KPContact.{name}", getattr(self, name))
         for arr in (self.patch_y, self.half_length, self.strip_pressure):
             arr.setflags(write=False)
 
@@ -237,7 +223,7 @@ class KPContact:
 
         Piecewise constant in y over the strips (as the solution is computed), semi-elliptic in x.
         """
-        xx, yy = np.broadcast_arrays(_finite_array("x", x, "m"), _finite_array("y", y, "m"))
+        xx, yy = np.broadcast_arrays(array("x", x, "m"), array("y", y, "m"))
         out = np.zeros(xx.shape)
         if self.n_strips == 0:
             return out
@@ -443,13 +429,11 @@ def kp_contact(y, separation, penetration, *, curvature_x=None, rolling_radius=N
     -------
     KPContact
     """
-    e_star = hertz.effective_modulus(E, nu)
-    eps = _check_epsilon(epsilon)
-    n = _check_strips(n_strips)
-    yy = _finite_array("y", y, "m")
-    hh = _finite_array("separation", separation, "m")
-    if yy.ndim != 1 or yy.size < 3:
-        raise ValueError(f"y must be a 1-D array of at least 3 samples [m], got shape {yy.shape}")
+    e_star, eps, n = _strip_model(E, nu, epsilon, n_strips)
+    yy = array("y", y, "m", ndim=1)
+    hh = array("separation", separation, "m")
+    if yy.size < 3:
+        raise ValueError(f"y must have at least 3 samples [m], got {yy.size}")
     if hh.shape != yy.shape:
         raise ValueError(f"separation must have the shape of y {yy.shape}, got {hh.shape}")
     if np.any(np.diff(yy) <= 0.0):
@@ -458,13 +442,11 @@ def kp_contact(y, separation, penetration, *, curvature_x=None, rolling_radius=N
     if (curvature_x is None) == (rolling_radius is None):
         raise ValueError("give exactly one of curvature_x [1/m] and rolling_radius [m]")
     if curvature_x is not None:
-        a_coef = _finite_array("curvature_x", curvature_x, "1/m")
+        a_coef = array("curvature_x", curvature_x, "1/m")
         name = "curvature_x"
     else:
-        radius = _finite_array("rolling_radius", rolling_radius, "m")
-        if np.any(radius <= 0.0):
-            raise ValueError(f"rolling_radius must be > 0 m, got {radius[radius <= 0.0].flat[0]!r}")
-        angle = float(_finite_array("contact_angle", contact_angle, "rad"))
+        radius = array("rolling_radius", rolling_radius, "m", minimum=0.0, strict_minimum=True)
+        angle = float(array("contact_angle", contact_angle, "rad"))
         if not abs(angle) < 0.5 * math.pi:
             raise ValueError(f"contact_angle must satisfy |contact_angle| < pi/2 rad, got {contact_angle!r}")
         a_coef = math.cos(angle) / (2.0 * radius)  # Johnson (1985) Sec. 4.1, as contact.geometry
@@ -475,7 +457,7 @@ def kp_contact(y, separation, penetration, *, curvature_x=None, rolling_radius=N
         raise ValueError(f"{name} must be a scalar or have the shape of y {yy.shape}, got {a_coef.shape}")
     if np.any(a_coef <= 0.0):
         raise ValueError(f"curvature_x must be > 0 1/m (from {name}), got {a_coef[a_coef <= 0.0].flat[0]!r}")
-    delta = float(_finite_array("penetration", penetration, "m"))
+    delta = float(array("penetration", penetration, "m"))
 
     i0, y_min, h_min = _refine_minimum(yy, hh)
     eta = yy - y_min
@@ -522,13 +504,10 @@ def quadratic_gap(A, B, penetration, E: float = _STEEL_E, nu: float = _STEEL_NU,
     KPEllipse
     """
     e_star = hertz.effective_modulus(E, nu)
-    eps = _check_epsilon(epsilon)
-    a_coef = _finite_array("A", A, "1/m")
-    b_coef = _finite_array("B", B, "1/m")
-    for name, arr in (("A", a_coef), ("B", b_coef)):
-        if np.any(arr <= 0.0):
-            raise ValueError(f"{name} must be > 0 1/m, got {arr[arr <= 0.0].flat[0]!r}")
-    delta = _finite_array("penetration", penetration, "m")
+    eps = _epsilon(epsilon)
+    a_coef = array("A", A, "1/m", minimum=0.0, strict_minimum=True)
+    b_coef = array("B", B, "1/m", minimum=0.0, strict_minimum=True)
+    delta = array("penetration", penetration, "m")
     a_coef, b_coef, delta = np.broadcast_arrays(a_coef, b_coef, delta)
     g0 = eps * np.maximum(delta, 0.0)
     a = np.sqrt(g0 / a_coef)
@@ -653,7 +632,7 @@ def contact_separation(wheel: Profile, rail: Profile, dy: float, *, rail_cant: f
     """
     if point not in (0, 1):
         raise ValueError(f"point must be 0 (tread side) or 1 (flange side), got {point!r}")
-    offset = float(_finite_array("dy", dy, "m"))
+    offset = float(array("dy", dy, "m"))
     lookup = wheel_rail_lookup(wheel, rail, rail_cant, wheel_radius, np.array([offset, offset + 1e-6]),
                                flange_split=flange_split)
     if not lookup.exists[point, 0]:
@@ -782,9 +761,8 @@ class KPTable:
         -------
         (k, alpha, beta) : arrays (2, n_dy)  [N/m^1.5], [m^0.5], [m^0.5]; zero where a point is absent.
         """
-        d = float(_finite_array("reference_penetration", reference_penetration, "m"))
-        if not d > 0.0:
-            raise ValueError(f"reference_penetration must be > 0 m, got {reference_penetration!r}")
+        d = float(array("reference_penetration", reference_penetration, "m", minimum=0.0,
+                        strict_minimum=True))
         out = self.interpolate(self.dy, np.full((2, self.dy.size), d))
         return (out["normal_force"] / d**1.5, out["semi_axis_a"] / math.sqrt(d),
                 out["semi_axis_b"] / math.sqrt(d))
@@ -814,12 +792,10 @@ def kp_table(wheel: Profile, rail: Profile, rail_cant: float = 1.0 / 40.0, wheel
     -------
     KPTable
     """
-    e_star = hertz.effective_modulus(E, nu)
-    eps = _check_epsilon(epsilon)
-    n = _check_strips(n_strips)
-    pen = _finite_array("penetrations", penetrations, "m")
-    if pen.ndim != 1 or pen.size < 2:
-        raise ValueError(f"penetrations must be a 1-D array of at least 2 values [m], got shape {pen.shape}")
+    e_star, eps, n = _strip_model(E, nu, epsilon, n_strips)
+    pen = array("penetrations", penetrations, "m", ndim=1)
+    if pen.size < 2:
+        raise ValueError(f"penetrations must hold at least 2 values [m], got {pen.size}")
     if np.any(pen <= 0.0) or np.any(np.diff(pen) <= 0.0):
         raise ValueError(f"penetrations must be > 0 m and strictly increasing, got {pen!r}")
     lookup = wheel_rail_lookup(wheel, rail, rail_cant, wheel_radius, dy, flange_split=flange_split)

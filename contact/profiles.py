@@ -31,6 +31,8 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline, make_lsq_spline
 
+from quantities import choice, nonnegative, number, positive
+
 logger = logging.getLogger(__name__)
 
 __all__ = [
@@ -95,8 +97,7 @@ class Profile:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise ValueError(f"name must be a non-empty string, got {self.name!r}")
-        if self.kind not in _KINDS:
-            raise ValueError(f"kind must be one of {_KINDS}, got {self.kind!r}")
+        choice("kind", self.kind, _KINDS)
         y = _as_float_array(self.y, "y")
         z = _as_float_array(self.z, "z")
         if y.shape != z.shape:
@@ -112,8 +113,7 @@ class Profile:
             bad = int(np.flatnonzero(dy <= 0.0)[0])
             raise ValueError(f"profile {self.name!r}: y must be strictly increasing, got y[{bad}]={y[bad]} "
                              f"and y[{bad + 1}]={y[bad + 1]}")
-        if not (math.isfinite(self.smoothing_length) and self.smoothing_length >= 0.0):
-            raise ValueError(f"smoothing_length must be >= 0 m, got {self.smoothing_length}")
+        nonnegative("smoothing_length", self.smoothing_length, "m")
         y.setflags(write=False)
         z.setflags(write=False)
         object.__setattr__(self, "y", y)
@@ -198,8 +198,7 @@ class Profile:
 
     def sample(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
         """Points of the (smoothed) curve every ``spacing`` [m] of lateral distance: ``(y, z)`` [m]."""
-        if not (math.isfinite(spacing) and spacing > 0.0):
-            raise ValueError(f"spacing must be > 0 m, got {spacing}")
+        positive("spacing", spacing, "m")
         n = int(math.floor((self.y_max - self.y_min) / spacing)) + 1
         yy = self.y_min + spacing * np.arange(n)
         return yy, self.height(yy)
@@ -303,9 +302,8 @@ def s1002(flange_back_to_taping: float = 0.070) -> Profile:
     back at S = -70 mm is represented exactly) and joined; adjacent sections of the published formulas
     meet to within 0.12 um in height and 4e-5 in slope.
     """
-    if not (math.isfinite(flange_back_to_taping) and 0.044 <= flange_back_to_taping <= 0.10215):
-        raise ValueError("flange_back_to_taping must lie in [0.044, 0.10215] m (taping line on the tread), "
-                         f"got {flange_back_to_taping}")
+    # the taping line must lie on the tread
+    number("flange_back_to_taping", flange_back_to_taping, "m", minimum=0.044, maximum=0.10215)
     S, F = _s1002_points_mm()
     S0 = -70.0 + flange_back_to_taping * 1e3
     F0 = float(_s1002_polynomial_sections(np.array([S0]), "B" if S0 <= _S1002_BOUNDS[1] else "A")[0])
@@ -352,15 +350,13 @@ class RailHeadParams:
     def __post_init__(self) -> None:
         for attr in ("crown_radius", "middle_radius", "corner_radius", "head_width", "crown_half_width",
                      "head_depth", "rail_height"):
-            value = getattr(self, attr)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{attr} must be > 0 m, got {value}")
+            positive(attr, getattr(self, attr), "m")
         if not (self.crown_radius > self.middle_radius > self.corner_radius):
             raise ValueError("radii must decrease from crown to corner, got "
                              f"{self.crown_radius}, {self.middle_radius}, {self.corner_radius} m")
         # A vertical flank (0) has no z(y) graph; the upright profile needs a finite slope.
-        if not (math.isfinite(self.flank_inclination) and 0.0 < self.flank_inclination < 0.5):
-            raise ValueError(f"flank_inclination must lie in (0, 0.5), got {self.flank_inclination}")
+        number("flank_inclination", self.flank_inclination, minimum=0.0, strict_minimum=True, maximum=0.5,
+               strict_maximum=True)
         # Solving the arcs validates the combination (tangent points in order).
         _rail_head_arcs(self)
 
@@ -479,8 +475,7 @@ def incline(profile: Profile, cant: float = 1.0 / 40.0) -> Profile:
         raise TypeError(f"profile must be a Profile, got {type(profile).__name__}")
     if profile.kind != "rail":
         raise ValueError(f"incline applies to rail profiles, got kind={profile.kind!r} ({profile.name})")
-    if not (math.isfinite(cant) and abs(cant) <= 0.2):
-        raise ValueError(f"cant must be a finite slope with |cant| <= 0.2, got {cant}")
+    number("cant", cant, minimum=-0.2, maximum=0.2)
     if cant == 0.0:
         return profile
     theta = math.atan(cant)
@@ -535,36 +530,32 @@ def load(path, unit: str = "mm", y_positive: str = "field", z_positive: str = "u
     at the rail-head centre / top of rail, or at the wheel taping line, before loading.
     """
     path = Path(path)
-    if unit not in _UNITS:
-        raise ValueError(f"unit must be one of {sorted(_UNITS)}, got {unit!r}")
-    if y_positive not in ("field", "gauge"):
-        raise ValueError(f"y_positive must be 'field' or 'gauge', got {y_positive!r}")
-    if z_positive not in ("up", "down"):
-        raise ValueError(f"z_positive must be 'up' or 'down', got {z_positive!r}")
-    if kind not in _KINDS:
-        raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
+    choice("unit", unit, sorted(_UNITS))
+    choice("y_positive", y_positive, ("field", "gauge"))
+    choice("z_positive", z_positive, ("up", "down"))
+    choice("kind", kind, _KINDS)
     try:
         text = path.read_text()
     except OSError as exc:
         raise ValueError(f"cannot read profile file {path}: {exc}") from exc
     rows: list[tuple[float, float]] = []
     line_numbers: list[int] = []
-    for number, raw in enumerate(text.splitlines(), start=1):
+    for line_number, raw in enumerate(text.splitlines(), start=1):
         line = raw.split("#", 1)[0].split("%", 1)[0].strip()
         if not line:
             continue
         fields = line.replace(",", " ").replace(";", " ").split()
         if len(fields) != 2:
-            raise ValueError(f"{path}, line {number}: expected 2 columns (y z), got {len(fields)}: "
+            raise ValueError(f"{path}, line {line_number}: expected 2 columns (y z), got {len(fields)}: "
                              f"{raw.strip()!r}")
         try:
             values = (float(fields[0]), float(fields[1]))
         except ValueError:
-            raise ValueError(f"{path}, line {number}: non-numeric value in {raw.strip()!r}") from None
+            raise ValueError(f"{path}, line {line_number}: non-numeric value in {raw.strip()!r}") from None
         if not all(math.isfinite(v) for v in values):
-            raise ValueError(f"{path}, line {number}: non-finite value (NaN or inf) in {raw.strip()!r}")
+            raise ValueError(f"{path}, line {line_number}: non-finite value (NaN or inf) in {raw.strip()!r}")
         rows.append(values)
-        line_numbers.append(number)
+        line_numbers.append(line_number)
     if len(rows) < 5:
         raise ValueError(f"{path}: a profile needs at least 5 points, found {len(rows)}")
     data = np.asarray(rows)

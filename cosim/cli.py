@@ -7,22 +7,23 @@
     cosim inspect RUN.h5
     cosim schema [--scenario | --log]
 
-User errors (bad scenario, bad run log, a failed run) print one line ``cosim: error: ...`` on stderr and
-exit with status 2; a traceback means a bug. The simulation (`cosim.run`), the post-processing
-(`cosim.post`) and the paper check (`cosim.check`) are imported inside their subcommands, so the other
-subcommands work while one of them is missing or broken.
+User errors (bad scenario, bad run log or result file, a bad option value, a failed run) print one line
+``cosim: error: ...`` on stderr and exit with status 2; a traceback means a bug. The simulation
+(`cosim.simulation`), the post-processing (`cosim.post`) and the paper check (`cosim.paper_check`) are
+imported inside their subcommands, so the other subcommands work while one of them is missing or
+broken. Files are read and written through their format modules (`cosim.log`, `cosim.files`).
 """
 from __future__ import annotations
 
 import argparse
 import json
 import logging
-import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import quantities as q
 from cosim.errors import CosimError
 
 logger = logging.getLogger("cosim")
@@ -48,7 +49,7 @@ def _out(text: str = "") -> None:
 
 def _run_one(scenario, out_dir: Path, post: bool, progress: bool) -> dict[str, Any]:
     """Run one scenario into out_dir/run.h5, then post-process into out_dir if cosim.post is available."""
-    run = _import("cosim.run", "run", "run")
+    run = _import("cosim.simulation", "run", "run")
     out_dir.mkdir(parents=True, exist_ok=True)
     run_h5 = Path(run(scenario, out_dir / "run.h5", progress=progress))
     result: dict[str, Any] = {"name": scenario.name, "run": str(run_h5), "summary": None}
@@ -117,8 +118,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             results = list(pool.map(_sweep_worker, *zip(*jobs, strict=True)))
     else:
         results = [_sweep_worker(*job) for job in jobs]
-    index = out_root / "sweep.json"
-    index.write_text(json.dumps({"sweep": str(args.sweep), "results": results}, indent=2, default=str))
+    from cosim.files import write_sweep_index
+
+    index = write_sweep_index(out_root / "sweep.json", args.sweep, results)
     width = max(len(r["name"]) for r in results)
     for r in results:
         _out(f"{r['name']:{width}s}  {r['status']:6s}  {r.get('run') or r.get('error')}")
@@ -150,18 +152,16 @@ def cmd_multipass(args: argparse.Namespace) -> int:
     overrides = parse_sets(args.set)
     if overrides:
         scenario = scenario.with_overrides(overrides)
-    multipass = _import("cosim.post.multipass", "multipass", "multipass")
-    params_cls = _import("cosim.post.multipass", "MultipassParams", "multipass")
+    multipass = _import("cosim.post.evolution", "multipass", "multipass")
+    params_cls = _import("cosim.post.evolution", "MultipassParams", "multipass")
     post_multipass = _import("cosim.post.report", "post_multipass", "multipass")
-    # `cosim check` reads results/<name>/multipass/multipass.h5 (cosim.check).
+    # `cosim check` reads results/<name>/multipass/multipass.h5 (cosim.paper_check).
     out_dir = Path(args.out) if args.out else RESULTS / scenario.name / "multipass"
     for option, value in (("--vehicles", args.vehicles), ("--initial-vehicles", args.initial_vehicles)):
-        if value < 1:
-            raise CosimError(f"{option} must be >= 1, got {value}")
+        q.integer(option, value, minimum=1)
     for option, value in (("--resimulate-floor-um", args.resimulate_floor_um),
                           ("--update-floor-um", args.update_floor_um)):
-        if not (math.isfinite(value) and value > 0):
-            raise CosimError(f"{option} must be > 0 um, got {value}")
+        q.positive(option, value, "um")
     params = params_cls(max_vehicles=args.vehicles, initial_vehicles=args.initial_vehicles,
                         resimulate_absolute=args.resimulate_floor_um * 1e-6,
                         update_absolute=args.update_floor_um * 1e-6)
@@ -177,12 +177,13 @@ def cmd_multipass(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    check = _import("cosim.check", "check", "check")
+    check = _import("cosim.paper_check", "check", "check")
     result = check(Path(args.results))
     if hasattr(result, "to_markdown"):
         _out(result.to_markdown())
     if args.out:
-        from cosim.check import plot_paper_comparison, write_report
+        from cosim.check_report import write_report
+        from cosim.paper_check import plot_paper_comparison
 
         md, csv_path = write_report(result, args.out)
         figure = plot_paper_comparison(args.results, Path(args.out) / "paper_comparison.png")
@@ -203,7 +204,7 @@ def cmd_inspect(args: argparse.Namespace) -> int:
 
 
 def cmd_schema(args: argparse.Namespace) -> int:
-    from cosim import schema
+    import cosim.schema as schema
     from cosim.scenario import Scenario
 
     parts = []
@@ -259,7 +260,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--initial-vehicles", type=int, default=100, help="vehicles in the first update")
     p.add_argument("--resimulate-floor-um", type=float, default=0.3, metavar="UM",
                    help="re-simulate once the high-passed profile changed by this much at least [um] "
-                        "(default 0.3; cosim.post.multipass.MultipassParams.resimulate_absolute)")
+                        "(default 0.3; cosim.post.evolution.MultipassParams.resimulate_absolute)")
     p.add_argument("--update-floor-um", type=float, default=0.1, metavar="UM",
                    help="largest profile change of an update while the corrugation is smaller [um] "
                         "(default 0.1)")
@@ -297,12 +298,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as e:  # argparse exits on --help and on usage errors (status 2)
         return int(e.code or 0)
     _configure_logging(getattr(args, "verbose", 0))
-    if getattr(args, "workers", 1) < 1:
-        sys.stderr.write(f"cosim: error: --workers must be >= 1, got {args.workers}\n")
-        return EXIT_USER_ERROR
     try:
+        q.integer("--workers", getattr(args, "workers", 1), minimum=1)
         return int(args.func(args) or 0)
-    except CosimError as e:  # ScenarioError, RunLogError, ContactLossError, ... : user-facing
+    except (CosimError, q.ParameterError) as e:  # ScenarioError, RunLogError, a bad option, ...: user-facing
         message = " ".join(str(e).split())  # one line, whatever the message holds
         sys.stderr.write(f"cosim: error: {message}\n")
         return EXIT_USER_ERROR

@@ -1,4 +1,4 @@
-"""Exception types of the co-simulation: bad scenarios, bad run logs, and failures of a running simulation.
+"""Exception types of the co-simulation: bad scenarios, bad run logs and result files, failures of a run.
 
 Every cosim error derives from `CosimError` so a caller (the command line) can catch them all and print
 one line instead of a traceback. The input errors are also `ValueError`s, as the code standards ask for
@@ -7,6 +7,8 @@ bad input:
     CosimError (RuntimeError)
     +-- ScenarioError (also ValueError)   bad scenario / sweep file, key or value
     +-- RunLogError (also ValueError)     missing, corrupt, incomplete or wrong-version run log
+    +-- ResultsError (also ValueError)    corrupt or incomplete result file (summary.json, multipass.h5,
+                                          sweep.json), or one for another case than expected
     +-- ContactLossError                  a wheel left the rail during a run
     +-- DerailmentError                   a derailment criterion was exceeded during a run
     +-- MultipassStopped                  a multi-pass run stopped early (its done part is kept)
@@ -28,19 +30,38 @@ class RunLogError(CosimError, ValueError):
     """A run log (HDF5) is missing, unreadable, incomplete, of another schema version or lacks a dataset."""
 
 
-def _where(wheelset: int, side: str, time: float, s: float) -> tuple[str, str]:
-    return f"wheelset {wheelset} {side}", f"at t={time:.3f} s (s={s:.1f} m)"
+class ResultsError(CosimError, ValueError):
+    """A results file (summary.json, multipass.h5, sweep.json) is corrupt, incomplete or for another case."""
 
 
-class ContactLossError(CosimError):
-    """A wheel lost contact with its rail during a run.
+class _WheelEvent(CosimError):
+    """An event at one wheel during a run: where and when it happened and the value that triggered it.
 
-    Parameters
-    ----------
+    Fields (the first constructor arguments of every subclass)
+    ------
     time : float  Simulation time of the event [s].
     s : float  Arc length of the wheelset along the track [m].
     wheelset : int  Wheelset number, 1..4 from the front.
     side : str  "left" or "right".
+    value : float  The value that triggered the event (unit: see the subclass).
+    """
+
+    def _locate(self, time: float, s: float, wheelset: int, side: str, value: float) -> tuple[str, str]:
+        """Store the event's fields; return ("wheelset 2 left", "at t=1.832 s (s=25.4 m)")."""
+        self.time = float(time)
+        self.s = float(s)
+        self.wheelset = int(wheelset)
+        self.side = str(side)
+        self.value = float(value)
+        return f"wheelset {self.wheelset} {self.side}", f"at t={self.time:.3f} s (s={self.s:.1f} m)"
+
+
+class ContactLossError(_WheelEvent):
+    """A wheel lost contact with its rail during a run.
+
+    Parameters
+    ----------
+    time, s, wheelset, side : when and where (`_WheelEvent`).
     value : float  Normal penetration at the event [m] (negative = gap).
     detail : str  Why the loss counts (e.g. how long the wheel was unloaded), appended after "; ".
 
@@ -48,13 +69,8 @@ class ContactLossError(CosimError):
     """
 
     def __init__(self, time: float, s: float, wheelset: int, side: str, value: float, detail: str = ""):
-        self.time = float(time)
-        self.s = float(s)
-        self.wheelset = int(wheelset)
-        self.side = str(side)
-        self.value = float(value)
+        who, when = self._locate(time, s, wheelset, side, value)
         self.detail = str(detail)
-        who, when = _where(self.wheelset, self.side, self.time, self.s)
         extra = f"; {self.detail}" if self.detail else ""
         super().__init__(f"{who} lost contact {when}: penetration {self.value * 1e3:.2f} mm{extra}")
 
@@ -63,15 +79,12 @@ class ContactLossError(CosimError):
         return (type(self), (self.time, self.s, self.wheelset, self.side, self.value, self.detail))
 
 
-class DerailmentError(CosimError):
+class DerailmentError(_WheelEvent):
     """A derailment criterion was exceeded during a run.
 
     Parameters
     ----------
-    time : float  Simulation time of the event [s].
-    s : float  Arc length of the wheelset along the track [m].
-    wheelset : int  Wheelset number, 1..4 from the front.
-    side : str  "left" or "right".
+    time, s, wheelset, side : when and where (`_WheelEvent`).
     value : float  Value of the criterion at the event, in `unit`.
     quantity : str  Name of the criterion, default the Nadal derailment quotient "Y/Q".
     limit : float  The limit that was exceeded (NaN if not given), in `unit`.
@@ -83,15 +96,10 @@ class DerailmentError(CosimError):
 
     def __init__(self, time: float, s: float, wheelset: int, side: str, value: float,
                  quantity: str = "Y/Q", limit: float = math.nan, unit: str = ""):
-        self.time = float(time)
-        self.s = float(s)
-        self.wheelset = int(wheelset)
-        self.side = str(side)
-        self.value = float(value)
+        who, when = self._locate(time, s, wheelset, side, value)
         self.quantity = str(quantity)
         self.limit = float(limit)
         self.unit = str(unit)
-        who, when = _where(self.wheelset, self.side, self.time, self.s)
         unit_text = f" {self.unit}" if self.unit else ""
         limit_text = "" if math.isnan(self.limit) else f" > {self.limit:.4g}{unit_text}"
         super().__init__(f"{who} exceeded the derailment limit {when}: "

@@ -22,15 +22,19 @@ the step -- a log never looks complete with holes in it.
 Rows are buffered in preallocated numpy arrays and written with one h5py call per dataset every
 `buffer_rows` rows (bench/log.py measures the cost). The file is written as ``<name>.partial``;
 `close()` (the end of the ``with`` block) flushes, sets the root attribute ``complete = True`` and
-renames it atomically (`os.replace`) to the final name. If the block raises, the partial file is deleted
-(``keep_partial=True`` keeps it, still named ``.partial`` and marked incomplete, for debugging), so no
-file with the final name exists after a failed run. An existing file with the final name is removed
-when a new writer opens: a stale earlier result must not stand in for a run that failed.
+renames it atomically to the final name (the protocol of `cosim.files`). If the block raises, the
+partial file is deleted (``keep_partial=True`` keeps it, still named ``.partial`` and marked
+incomplete, for debugging), so no file with the final name exists after a failed run. An existing
+file with the final name is removed when a new writer opens: a stale earlier result must not stand in
+for a run that failed.
 
 Reading::
 
     run = open_run("results/default/run.h5")     # RunLogError if missing/corrupt/incomplete/old
     run.time, run.contact(1, "left")["normal_force"], run.scenario, run.metadata
+
+This module is the only writer of run logs and `open_run` / `RunLog` the only reader: the
+post-processing, the multi-pass loop and ``cosim inspect`` all read through it.
 """
 from __future__ import annotations
 
@@ -39,7 +43,6 @@ import functools
 import importlib.metadata
 import logging
 import math
-import os
 import subprocess
 import tomllib
 from collections.abc import Mapping
@@ -49,8 +52,11 @@ from typing import Any
 import h5py
 import numpy as np
 
-from cosim import schema
+import cosim.schema as schema
+import quantities as q
 from cosim.errors import RunLogError
+from cosim.files import OpenHDF5, discard, embedded_scenario, partial_path, publish
+from cosim.version import __version__
 
 logger = logging.getLogger(__name__)
 
@@ -84,10 +90,8 @@ def _version(distribution: str, fallback: str = "unknown") -> str:
 
 
 def package_version() -> str:
-    """Version of the installed corrugation-cosim distribution, else cosim.__version__."""
-    import cosim
-
-    return _version("corrugation-cosim", cosim.__version__)
+    """Version of the installed corrugation-cosim distribution, else cosim's own (`cosim.version`)."""
+    return _version("corrugation-cosim", __version__)
 
 
 def _utc_now() -> str:
@@ -146,15 +150,12 @@ class RunLogWriter:
         if not isinstance(metadata, Mapping):
             raise RunLogError(f"RunLogWriter metadata must be a dict with 'scenario' or 'scenario_toml', "
                               f"got {metadata!r}")
-        if compression not in _COMPRESSION_OPTS:
-            raise RunLogError(f"compression must be one of {', '.join(map(repr, _COMPRESSION_OPTS))}, "
-                              f"got {compression!r}")
-        if not isinstance(buffer_rows, int) or buffer_rows < 1:
-            raise RunLogError(f"buffer_rows must be an integer >= 1, got {buffer_rows!r}")
-        if n_steps_hint is not None and (not isinstance(n_steps_hint, (int, np.integer)) or n_steps_hint < 0):
-            raise RunLogError(f"n_steps_hint must be an integer >= 0, got {n_steps_hint!r}")
+        q.choice("compression", compression, tuple(_COMPRESSION_OPTS))
+        q.integer("buffer_rows", buffer_rows, minimum=1)
+        if n_steps_hint is not None:
+            q.integer("n_steps_hint", n_steps_hint, minimum=0)
         self.path = Path(path)
-        self.partial_path = self.path.with_name(self.path.name + ".partial")
+        self.partial_path = partial_path(self.path)
         self.buffer_rows = buffer_rows
         self.keep_partial = keep_partial
         self._compression = compression
@@ -410,7 +411,7 @@ class RunLogWriter:
             self._file.attrs["created_utc"] = _utc_now()
             self._file.attrs["complete"] = True
             self._file.close()
-            os.replace(self.partial_path, self.path)
+            publish(self.partial_path, self.path)
         except BaseException:
             self.abort()
             raise
@@ -430,7 +431,7 @@ class RunLogWriter:
             if self.keep_partial:
                 logger.warning("run failed; incomplete log kept as %s", self.partial_path)
             else:
-                self.partial_path.unlink(missing_ok=True)
+                discard(self.partial_path)
 
     def __enter__(self) -> RunLogWriter:
         return self
@@ -455,7 +456,7 @@ def _attribute(value: Any) -> Any:
     return value
 
 
-class RunLog:
+class RunLog(OpenHDF5):
     """A validated run log opened for reading (use `open_run`). Arrays are read on access."""
 
     def __init__(self, path: Path, handle: h5py.File):
@@ -479,10 +480,7 @@ class RunLog:
     def scenario(self):
         """The resolved scenario the run used (`cosim.Scenario`)."""
         if self._scenario is None:
-            from cosim.scenario import Scenario
-
-            data = tomllib.loads(self.metadata["scenario_toml"])
-            self._scenario = Scenario.from_dict(data, source=f"{self.path} (scenario_toml)")
+            self._scenario = embedded_scenario(self.metadata["scenario_toml"], f"{self.path} (scenario_toml)")
         return self._scenario
 
     def dataset(self, path: str) -> np.ndarray:
@@ -492,6 +490,10 @@ class RunLog:
         return self._file[path][...]
 
     __getitem__ = dataset
+
+    def __contains__(self, path: str) -> bool:
+        """Whether the log holds a dataset at `path` (e.g. an optional ``params/...`` one)."""
+        return path in self._file and isinstance(self._file[path], h5py.Dataset)
 
     def units(self, path: str) -> str:
         """Units attribute of a dataset."""
@@ -527,17 +529,6 @@ class RunLog:
                               if isinstance(obj, h5py.Dataset) and name not in required else None)
         return sorted(found)
 
-    def close(self) -> None:
-        """Close the file."""
-        if self._file.id.valid:
-            self._file.close()
-
-    def __enter__(self) -> RunLog:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
     def __repr__(self) -> str:
         return f"RunLog({str(self.path)!r}, n_steps={self.n_steps})"
 
@@ -553,7 +544,7 @@ def open_run(path: str | Path) -> RunLog:
     if path.is_dir() and (path / "run.h5").is_file():
         path = path / "run.h5"
     if not path.is_file():
-        partial = path.with_name(path.name + ".partial")
+        partial = partial_path(path)
         note = (f" (an unfinished {partial.name} exists: that run did not complete)"
                 if partial.exists() else "")
         raise RunLogError(f"run log not found: {path}{note}")
@@ -645,122 +636,3 @@ def inspect(path: str | Path) -> str:
         if extras:
             lines += ["", "  extra datasets: " + ", ".join(f"{p} [{run.units(p)}]" for p in extras)]
         return "\n".join(lines)
-
-
-# --------------------------------------------------------------------------------------------------
-# test / fixture utility
-
-
-def synthetic_run(path: str | Path, n_steps: int = 2000, scenario=None, normal_force: float = 70e3,
-                  creepage: tuple[float, float, float] = (-1.0e-3, 2.0e-3, 0.1),
-                  ripple: float = 0.0, ripple_frequency: float | None = None, **writer_options) -> Path:
-    """Write a physically plausible constant-contact run log, for tests and post-processing fixtures.
-
-    Not a simulation: every wheel runs on its tread (point 0; the flange point 1 is out of contact) at
-    constant speed with the same load and creepages; the contact quantities follow from simple closed
-    forms so they are mutually consistent to a few per cent:
-
-    - ellipse: equivalent radius Re = 1/(2 sqrt(A B)) with A = 1/(2 r0), B = 1/(2 * 0.3 m) (rail crown
-      radius 300 mm), c = sqrt(a b) = (3 N Re / (4 E*))^(1/3), a/b = (B/A)^(2/3) (Greenwood's approximation,
-      Johnson, Contact Mechanics, 1985, Sec. 4.2), penetration c^2/Re;
-    - creep forces: Kalker's linear theory F = -G c^2 C xi (C11 = 4.12, C22 = 3.67, C23 = 1.47 at
-      a/b = 1, nu = 0.25: Kalker 1990 Table E.3, shared/data/kalker_creep_coefficients.txt; the
-      a/b = 1.25 of this contact changes them by < 10 %) saturated with Johnson-Vermeulen's cubic law
-      at mu N;
-      spin moment 0; friction power P = -(Fx xi_x + Fy xi_y) v >= 0; slip fraction |F_lin| / (3 mu N)
-      clipped to 1 (the slip length of the cubic law).
-
-    Parameters
-    ----------
-    path : path  Output run.h5.
-    n_steps : int  Logged steps [-].
-    scenario : cosim.Scenario  Speed, time step, friction and elastic constants (default: `Scenario()`,
-        named "synthetic").
-    normal_force : float  Static wheel load [N].
-    creepage : (float, float, float)  Creepages xi_x [1], xi_y [1], spin phi [1/m] of every tread contact.
-    ripple : float  Relative amplitude of a sinusoidal normal-force modulation [-] (0 = constant).
-    ripple_frequency : float  Its frequency [Hz]; default the sleeper-passing frequency speed/spacing.
-    writer_options : passed to RunLogWriter (buffer_rows, compression, ...).
-    """
-    from cosim.scenario import Scenario
-
-    if scenario is None:
-        scenario = Scenario(name="synthetic", description="cosim.log.synthetic_run fixture")
-    if not isinstance(n_steps, int) or n_steps < 2:
-        raise ValueError(f"n_steps must be an integer >= 2, got {n_steps!r}")
-    if not normal_force > 0:
-        raise ValueError(f"normal_force must be > 0 N, got {normal_force!r}")
-    if not 0 <= ripple < 1:
-        raise ValueError(f"ripple must be within [0, 1), got {ripple!r}")
-    speed = scenario.operation.speed
-    mu = scenario.operation.friction
-    contact = scenario.contact
-    young, nu, shear = contact.young_modulus, contact.poisson_ratio, contact.shear_modulus
-    dt = scenario.solver.time_step * scenario.solver.log_every
-    frequency = speed / scenario.track.sleeper_spacing if ripple_frequency is None else ripple_frequency
-    wheel_radius = 0.42  # [m] B-type new wheel (840 mm diameter), shared/data/metro_Btype_vehicle_params.txt
-
-    t = np.arange(n_steps) * dt
-    s_car = speed * t
-    load = normal_force * (1.0 + ripple * np.sin(2 * np.pi * frequency * t))
-    curvature_a, curvature_b = 1 / (2 * wheel_radius), 1 / (2 * 0.3)
-    radius_eq = 1 / (2 * math.sqrt(curvature_a * curvature_b))
-    e_star = young / (2 * (1 - nu**2))  # same steel on both bodies
-    c = (3 * load * radius_eq / (4 * e_star)) ** (1 / 3)
-    ratio = (curvature_b / curvature_a) ** (2 / 3)  # a/b > 1: longer along the rolling direction
-    a, b = c * math.sqrt(ratio), c / math.sqrt(ratio)
-    xi_x, xi_y, phi = creepage
-    c11, c22, c23 = 4.12, 3.67, 1.47
-    fx_lin = -shear * c**2 * c11 * xi_x
-    fy_lin = -shear * c**2 * (c22 * xi_y + c23 * c * phi)
-    f_lin = np.hypot(fx_lin, fy_lin)
-    ratio_sat = np.minimum(f_lin / (3 * mu * load), 1.0)
-    f_total = mu * load * (1 - (1 - ratio_sat) ** 3)
-    scale = np.divide(f_total, f_lin, out=np.zeros_like(f_lin), where=f_lin > 0)
-    fx, fy = fx_lin * scale, fy_lin * scale
-    power = -(fx * xi_x + fy * xi_y) * speed
-
-    def two_points(tread):
-        out = np.zeros((n_steps, len(CONTACTS), schema.N_POINTS))
-        out[:, :, 0] = np.asarray(tread)[:, None] if np.ndim(tread) else tread
-        return out
-
-    # Wheelset positions relative to the car-body centre: bogie centres at +-6.3 m, wheelbase 2.3 m
-    # (shared/data/metro_Btype_vehicle_params.txt).
-    offsets = np.array([7.45, 5.15, -5.15, -7.45])
-    s_ws = s_car[:, None] + offsets[None, :]
-    s_contact = np.repeat(s_ws, 2, axis=1)
-    creep = np.zeros((n_steps, len(CONTACTS), schema.N_POINTS, 3))
-    creep[:, :, 0, :] = creepage
-    force = np.zeros((n_steps, len(CONTACTS), schema.N_POINTS, 2))
-    force[:, :, 0, 0] = fx[:, None]
-    force[:, :, 0, 1] = fy[:, None]
-    block = {
-        "time": t,
-        "vehicle/s": s_car,
-        "vehicle/speed": np.full(n_steps, speed),
-        "vehicle/*/s": s_ws,
-        "vehicle/*/lateral_displacement": np.zeros((n_steps, 4)),
-        "vehicle/*/yaw": np.zeros((n_steps, 4)),
-        "vehicle/*/roll": np.zeros((n_steps, 4)),
-        "contact/*/s": np.stack([s_contact, s_contact], axis=2),
-        "contact/*/normal_force": two_points(load),
-        "contact/*/semi_axis_a": two_points(a),
-        "contact/*/semi_axis_b": two_points(b),
-        "contact/*/penetration": two_points(c**2 / radius_eq),
-        "contact/*/creepage": creep,
-        "contact/*/creep_force": force,
-        "contact/*/spin_moment": two_points(0.0),
-        "contact/*/friction_power": two_points(power),
-        "contact/*/contact_area": two_points(np.pi * a * b),
-        "contact/*/slip_fraction": two_points(ratio_sat),
-        "contact/*/y_contact_rail": two_points(0.0),
-        "contact/*/rolling_radius": two_points(wheel_radius),
-        "contact/*/contact_angle": two_points(scenario.track.rail_inclination),
-    }
-    # The flange point is out of contact: every field 0 there (schema convention), also s.
-    block["contact/*/s"][:, :, 1] = 0.0
-    with RunLogWriter(path, {"scenario": scenario, "synthetic": True}, n_steps_hint=n_steps,
-                      **writer_options) as writer:
-        writer.extend(block)
-    return Path(path)

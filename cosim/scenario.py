@@ -38,7 +38,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
+import quantities as q
 from cosim.errors import ScenarioError
+from track_models.params import DEFAULT_TRACK, TrackParams
 
 # Names the scenario may refer to. They mirror the modules that implement them (track_models.sections,
 # contact.profiles, vehicle_models.parameter_sets); a name outside these lists is an error here, before
@@ -54,7 +56,7 @@ IRREGULARITIES = ("none", "random")
 NORMAL_MODELS = ("hertz",)
 FLEXIBILITIES = ("weighted", "original", "blended")  # contact.fastsim options
 STARTS = ("steady", "rest")
-CREEP_UPDATES = ("per_step", "residual")  # cosim.coupling.CouplingOptions.creep_update
+CREEP_UPDATES = ("per_step", "residual")  # contact.model.CREEP_UPDATES (kept light: no numba import here)
 
 MAX_TIME_STEP = 1e-3  # [s]; coarser steps cannot resolve the 100-1000 Hz corrugation band at all
 KMH = 1.0 / 3.6  # [m/s per km/h]
@@ -142,14 +144,18 @@ class _Section:
                     self._fail(f.name, f"must be one of {', '.join(choices)} or an existing file path; "
                                        f"got {value!r}{_suggest(value, choices)}")
 
-    def _positive(self, key: str, unit: str, allow_zero: bool = False) -> None:
+    def _check(self, check, key: str, note: str = "", **bounds) -> None:
+        """Check field `key` with a `quantities` function (its unit from the field declaration); a
+        ParameterError becomes a one-line ScenarioError naming the section and key, `note` appended."""
         value = getattr(self, key)
-        if value < 0 or (value == 0 and not allow_zero):
-            self._fail(key, f"must be {'>=' if allow_zero else '>'} 0 {unit}, got {value!r}")
-
-    def _finite(self, key: str, unit: str) -> None:
-        if not math.isfinite(getattr(self, key)):
-            self._fail(key, f"must be finite [{unit}], got {getattr(self, key)!r}")
+        unit = self.__dataclass_fields__[key].metadata["unit"]
+        try:
+            if check is q.integer:
+                check(key, value, **bounds)
+            else:
+                check(key, value, "" if unit == "-" else unit, **bounds)
+        except q.ParameterError as e:
+            raise ScenarioError(f"[{self.section}] {e}{note}") from None
 
 
 @dataclass(frozen=True)
@@ -196,11 +202,17 @@ class TrackSpec(_Section):
                              "choice_or_path", RAIL_PROFILES)
     rail_inclination: float = _key(0.025, "rad", "rail cant towards the track centre (1:40 = 0.025)",
                                    "float")
-    sleeper_spacing: float = _key(0.6, "m", "fastener (sleeper) spacing d_f", "float")
-    fastener_kz: float = _key(40e6, "N/m", "vertical fastener stiffness k_z per rail support", "float")
-    fastener_cz: float = _key(50e3, "N s/m", "vertical fastener damping c_z per rail support", "float")
-    fastener_ky: float = _key(15e6, "N/m", "lateral fastener stiffness k_y per rail support", "float")
-    fastener_cy: float = _key(50e3, "N s/m", "lateral fastener damping c_y per rail support", "float")
+    # the support: defaults from track_models.params.DEFAULT_TRACK (the one declaration of them)
+    sleeper_spacing: float = _key(DEFAULT_TRACK.sleeper_spacing, "m", "fastener (sleeper) spacing d_f",
+                                  "float")
+    fastener_kz: float = _key(DEFAULT_TRACK.kz, "N/m", "vertical fastener stiffness k_z per rail support",
+                              "float")
+    fastener_cz: float = _key(DEFAULT_TRACK.cz, "N s/m", "vertical fastener damping c_z per rail support",
+                              "float")
+    fastener_ky: float = _key(DEFAULT_TRACK.ky, "N/m", "lateral fastener stiffness k_y per rail support",
+                              "float")
+    fastener_cy: float = _key(DEFAULT_TRACK.cy, "N s/m", "lateral fastener damping c_y per rail support",
+                              "float")
     flexible: bool = _key(False, "-", "flexible, discretely supported rail (true) or rigid rail (false)",
                           "bool")
     irregularity: str = _key("none", "-", "rail irregularity: none, random, or a profile file",
@@ -213,37 +225,30 @@ class TrackSpec(_Section):
 
     def __post_init__(self):
         self._check_types()
-        if self.radius <= 0:
-            self._fail("radius", f"must be > 0 m (inf or \"straight\" for tangent track; "
-                                 f"direction = \"right\" for a right-hand curve), got {self.radius!r}")
-        for key in ("cant", "tangent_length", "transition_length", "curve_length", "gauge",
-                    "rail_inclination", "sleeper_spacing", "fastener_kz", "fastener_cz", "fastener_ky",
-                    "fastener_cy"):
-            self._finite(key, type(self).__dataclass_fields__[key].metadata["unit"])
+        self._check(q.positive, "radius", allow_inf=True,
+                    note=" (inf or \"straight\" for tangent track; direction = \"right\" for a right-hand "
+                         "curve)")
         for key in ("tangent_length", "transition_length", "curve_length"):
-            self._positive(key, "m", allow_zero=True)
+            self._check(q.nonnegative, key)
         if self.total_length <= 0:
             self._fail("tangent_length", "+ transition_length + curve_length must be > 0 m, got 0")
-        if not 0.0 <= self.cant <= 0.2:
-            # 150 mm is the usual metro maximum; 200 mm bounds any real track.
-            self._fail("cant", f"must be within 0..0.2 m (0..200 mm), got {self.cant!r} m")
-        if not 1.0 <= self.gauge <= 1.7:
-            self._fail("gauge", f"must be within 1.0..1.7 m (standard gauge 1.435 m), got {self.gauge!r}")
-        if not 0.0 <= self.rail_inclination <= 0.1:
-            self._fail("rail_inclination", f"must be within 0..0.1 rad (1:40 = 0.025), "
-                                           f"got {self.rail_inclination!r}")
-        self._positive("sleeper_spacing", "m")
-        self._positive("fastener_kz", "N/m")
-        self._positive("fastener_ky", "N/m")
-        self._positive("fastener_cz", "N s/m", allow_zero=True)
-        self._positive("fastener_cy", "N s/m", allow_zero=True)
-        for key, unit in (("rail_modes_max_frequency", "Hz"), ("rail_length_margin", "m")):
-            self._finite(key, unit)
-            self._positive(key, unit)
-        self._finite("cant_ramp_vertical_radius", "m")
-        self._positive("cant_ramp_vertical_radius", "m", allow_zero=True)
-        if self.irregularity_seed < 0:
-            self._fail("irregularity_seed", f"must be >= 0, got {self.irregularity_seed!r}")
+        # 150 mm is the usual metro maximum; 200 mm bounds any real track.
+        self._check(q.number, "cant", minimum=0.0, maximum=0.2)
+        self._check(q.number, "gauge", minimum=1.0, maximum=1.7, note=" (standard gauge 1.435 m)")
+        self._check(q.number, "rail_inclination", minimum=0.0, maximum=0.1, note=" (1:40 = 0.025)")
+        for key in ("sleeper_spacing", "fastener_kz", "fastener_ky", "rail_modes_max_frequency",
+                    "rail_length_margin"):
+            self._check(q.positive, key)
+        for key in ("fastener_cz", "fastener_cy", "cant_ramp_vertical_radius"):
+            self._check(q.nonnegative, key)
+        self._check(q.integer, "irregularity_seed", minimum=0)
+
+    @property
+    def support(self) -> TrackParams:
+        """The rail support of this track as a ``track_models.params.TrackParams`` (radius: the
+        circular curve's)."""
+        return TrackParams(sleeper_spacing=self.sleeper_spacing, kz=self.fastener_kz, cz=self.fastener_cz,
+                           ky=self.fastener_ky, cy=self.fastener_cy, radius=self.radius)
 
     @property
     def cant_mm(self) -> float:
@@ -290,10 +295,8 @@ class OperationSpec(_Section):
 
     def __post_init__(self):
         self._check_types()
-        self._finite("speed", "m/s")
-        self._positive("speed", "m/s")
-        if not 0.0 < self.friction <= 1.0:
-            self._fail("friction", f"must be within (0, 1], got {self.friction!r}")
+        self._check(q.positive, "speed")
+        self._check(q.number, "friction", minimum=0.0, strict_minimum=True, maximum=1.0)
 
     @property
     def speed_kmh(self) -> float:
@@ -321,20 +324,17 @@ class ContactSpec(_Section):
     poisson_ratio: float = _key(0.28, "-", "Poisson's ratio nu of wheel and rail steel", "float")
     shear_modulus: float = _key(8.0e10, "Pa", "shear modulus G of wheel and rail steel", "float")
     normal_damping: float = _key(1.5, "s/m", "Hunt-Crossley damping chi of the normal contact, "
-                                 "N = k delta^1.5 (1 + chi d(delta)/dt) (cosim.coupling)", "float")
+                                 "N = k delta^1.5 (1 + chi d(delta)/dt) (contact.kernels)", "float")
 
     def __post_init__(self):
         self._check_types()
         for key in ("fastsim_nx", "fastsim_ny"):
-            if not 2 <= getattr(self, key) <= 200:
-                self._fail(key, f"must be within 2..200, got {getattr(self, key)!r}")
+            self._check(q.integer, key, minimum=2, maximum=200)
         for key in ("young_modulus", "shear_modulus"):
-            self._finite(key, "Pa")
-            self._positive(key, "Pa")
-        if not 0.0 < self.poisson_ratio < 0.5:
-            self._fail("poisson_ratio", f"must be within (0, 0.5), got {self.poisson_ratio!r}")
-        self._finite("normal_damping", "s/m")
-        self._positive("normal_damping", "s/m", allow_zero=True)
+            self._check(q.positive, key)
+        self._check(q.number, "poisson_ratio", minimum=0.0, maximum=0.5, strict_minimum=True,
+                    strict_maximum=True)
+        self._check(q.nonnegative, "normal_damping")
 
 
 @dataclass(frozen=True)
@@ -363,21 +363,16 @@ class SolverSpec(_Section):
 
     def __post_init__(self):
         self._check_types()
-        self._finite("max_airborne_time", "s")
-        self._positive("max_airborne_time", "s", allow_zero=True)
-        self._finite("max_wheel_lift", "m")
-        self._positive("max_wheel_lift", "m")
-        if not 0.0 < self.time_step <= MAX_TIME_STEP:
-            self._fail("time_step", f"must be within (0, {MAX_TIME_STEP:g}] s, got {self.time_step!r}")
+        self._check(q.nonnegative, "max_airborne_time")
+        self._check(q.positive, "max_wheel_lift")
+        self._check(q.number, "time_step", minimum=0.0, strict_minimum=True, maximum=MAX_TIME_STEP)
         if self.distance is not None and self.duration is not None:
             self._fail("distance", f"and duration are exclusive; got distance = {self.distance!r} m "
                                    f"and duration = {self.duration!r} s")
-        for key, unit in (("distance", "m"), ("duration", "s")):
+        for key in ("distance", "duration"):
             if getattr(self, key) is not None:
-                self._finite(key, unit)
-                self._positive(key, unit)
-        if self.log_every < 1:
-            self._fail("log_every", f"must be >= 1, got {self.log_every!r}")
+                self._check(q.positive, key)
+        self._check(q.integer, "log_every", minimum=1)
 
 
 SECTION_TYPES: dict[str, type[_Section]] = {

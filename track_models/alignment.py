@@ -45,19 +45,11 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.special import fresnel
 
+import quantities as q
+
 GRAVITY = 9.81  # [m/s^2]
 
 _TANGENT, _ENTRY, _CURVE, _EXIT, _END = 0, 1, 2, 3, 4
-
-
-def _finite(name: str, value: float) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{name} must be a number, got {value!r}") from error
-    if math.isnan(value):
-        raise ValueError(f"{name} must not be NaN")
-    return value
 
 
 def _clothoid_xy(u: np.ndarray, a: float) -> tuple[np.ndarray, np.ndarray]:
@@ -112,34 +104,21 @@ class Alignment:
         values = {}
         for name, value in (("tangent_length", tangent_length), ("transition_length", transition_length),
                             ("curve_length", curve_length)):
-            value = _finite(name, value)
-            if value < 0.0 or math.isinf(value):
-                raise ValueError(f"{name} must be finite and >= 0 m, got {value!r}")
-            values[name] = value
-        radius = _finite("radius", radius)
-        if radius <= 0.0:
-            raise ValueError(f"radius must be > 0 m (math.inf for straight track), got {radius!r}")
-        gauge = _finite("gauge", gauge)
-        if not 0.0 < gauge < math.inf:
-            raise ValueError(f"gauge must be > 0 m, got {gauge!r}")
+            values[name] = q.nonnegative(name, value, "m")
+        radius = q.positive("radius", radius, "m", allow_inf=True)
+        gauge = q.positive("gauge", gauge, "m")
         rail_distance = gauge + 0.065 if rail_centre_distance is None else rail_centre_distance
-        rail_distance = _finite("rail_centre_distance", rail_distance)
-        if not gauge < rail_distance < math.inf:
-            raise ValueError(f"rail_centre_distance must exceed the gauge {gauge} m, got {rail_distance!r}")
-        cant = _finite("cant", cant)
-        if not 0.0 <= cant < rail_distance:
-            raise ValueError(f"cant must be >= 0 m and < {rail_distance} m, got {cant!r}")
+        rail_distance = q.number("rail_centre_distance", rail_distance, "m", minimum=gauge,
+                                 strict_minimum=True)
+        cant = q.number("cant", cant, "m", minimum=0.0, maximum=rail_distance, strict_maximum=True)
         if math.isinf(radius) and cant != 0.0:
             raise ValueError(f"cant must be 0 m on straight track (radius=inf), got {cant!r}")
-        if direction not in ("left", "right"):
-            raise ValueError(f"direction must be 'left' or 'right', got {direction!r}")
+        q.choice("direction", direction, ("left", "right"))
         if not isinstance(exit, bool):
             raise ValueError(f"exit must be True or False, got {exit!r}")
-        rounding = _finite("cant_ramp_rounding", cant_ramp_rounding)
+        # at most the transition and (with an exit) the curve length
         limit = min(values["transition_length"], values["curve_length"] if exit else math.inf)
-        if not 0.0 <= rounding <= limit:
-            raise ValueError(f"cant_ramp_rounding must be within [0, {limit:g}] m (at most the transition "
-                             f"and the curve length), got {cant_ramp_rounding!r}")
+        rounding = q.number("cant_ramp_rounding", cant_ramp_rounding, "m", minimum=0.0, maximum=limit)
         values.update(radius=radius, design_cant=cant, direction=direction, gauge=gauge, exit=exit,
                       rail_centre_distance=rail_distance, cant_ramp_rounding=rounding)
         for name, value in values.items():

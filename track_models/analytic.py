@@ -38,37 +38,9 @@ import math
 
 import numpy as np
 
-__all__ = ["continuous_receptance", "first_quadrant_wavenumber", "on_foundation_frequency"]
+import quantities as q
 
-
-def _as_array(name: str, value) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number or array of real numbers, got {value!r}") from exc
-    if np.any(~np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return arr
-
-
-def _positive(name: str, value, unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number [{unit}], got {value!r}") from exc
-    if not (v > 0 and math.isfinite(v)):
-        raise ValueError(f"{name} must be > 0 {unit} and finite, got {value!r}")
-    return v
-
-
-def _nonnegative(name: str, value, unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number [{unit}], got {value!r}") from exc
-    if not (v >= 0 and math.isfinite(v)):
-        raise ValueError(f"{name} must be >= 0 {unit} and finite, got {value!r}")
-    return v
+__all__ = ["continuous_receptance", "first_quadrant_wavenumber"]
 
 
 def first_quadrant_wavenumber(k4: np.ndarray) -> np.ndarray:
@@ -81,15 +53,6 @@ def first_quadrant_wavenumber(k4: np.ndarray) -> np.ndarray:
     theta = np.angle(k4)  # in (-pi, pi]
     arg = np.where(theta <= 0.0, theta / 4.0 + math.pi / 2.0, theta / 4.0)
     return np.abs(k4) ** 0.25 * np.exp(1j * arg)
-
-
-def on_foundation_frequency(s: float, m: float) -> float:
-    """Undamped resonance of the rail mass on the continuous foundation, f0 = sqrt(s/m)/(2 pi) [Hz].
-
-    s : float  Foundation stiffness per unit length [N/m^2].
-    m : float  Rail mass per unit length [kg/m].
-    """
-    return math.sqrt(_positive("s", s, "N/m^2") / _positive("m", m, "kg/m")) / (2.0 * math.pi)
 
 
 def continuous_receptance(freqs, EI, m, s, eta=0.0, c=0.0, distance=0.0) -> np.ndarray:
@@ -110,15 +73,13 @@ def continuous_receptance(freqs, EI, m, s, eta=0.0, c=0.0, distance=0.0) -> np.n
     -------
     complex array shaped like ``freqs``: displacement / force [m/N], exp(+i omega t) convention.
     """
-    f = _as_array("freqs", freqs)
-    if np.any(f < 0):
-        raise ValueError(f"freqs must be >= 0 Hz, got {float(f[f < 0].flat[0])!r}")
-    EI = _positive("EI", EI, "N m^2")
-    m = _positive("m", m, "kg/m")
-    s = _nonnegative("s", s, "N/m^2")
-    eta = _nonnegative("eta", eta, "")
-    c = _nonnegative("c", c, "N s/m^2")
-    x = abs(float(_as_array("distance", distance)))
+    f = q.array("freqs", freqs, "Hz", minimum=0.0)
+    EI = q.positive("EI", EI, "N m^2")
+    m = q.positive("m", m, "kg/m")
+    s = q.nonnegative("s", s, "N/m^2")
+    eta = q.nonnegative("eta", eta)
+    c = q.nonnegative("c", c, "N s/m^2")
+    x = abs(float(q.array("distance", distance, "m")))
     omega = 2.0 * math.pi * f
     s_complex = s * (1.0 + 1j * eta) + 1j * omega * c
     k4 = (m * omega**2 - s_complex) / EI

@@ -32,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
+import quantities as q
+
 B_HALF = 0.75  # [m] half distance between the rail centres in the cross-level spectrum (1500 mm)
 
 
@@ -55,9 +57,7 @@ class TrackSpectrumParams:
 
     def __post_init__(self) -> None:
         for name in ("vertical_coefficient", "lateral_coefficient", "omega_c", "omega_r", "omega_s"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+            q.positive(name, getattr(self, name), self.__dataclass_fields__[name].metadata["unit"])
 
 
 GERMAN_LOW = TrackSpectrumParams("german_low", 4.032e-7, 2.119e-7)
@@ -95,8 +95,7 @@ def german_psd(omega, direction: str = "vertical", spectrum: TrackSpectrumParams
 
 def _grid(length: float, spacing: float) -> np.ndarray:
     for name, value in (("length", length), ("spacing", spacing)):
-        if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-            raise ValueError(f"{name} must be > 0 m, got {value!r}")
+        q.positive(name, value, "m")
     if spacing > length:
         raise ValueError(f"spacing {spacing} m must not exceed length {length} m")
     n = int(round(length / spacing)) + 1

@@ -68,7 +68,10 @@ import numba
 import numpy as np
 import scipy.linalg
 
-from track_models.discrete import DiscreteTrack, ModeSet, TrackMesh
+import quantities as q
+from track_models.discrete import DiscreteTrack
+from track_models.rail_mesh import TrackMesh
+from track_models.rail_modes import ModeSet
 
 __all__ = ["ModalRail", "RailPointResponse", "StepPrediction"]
 
@@ -214,7 +217,7 @@ class _Block:
 
 
 class ModalRail:
-    """Modal rail with an integrator state (module docstring). Build with `DiscreteTrack.modal_model`.
+    """Modal rail with an integrator state (module docstring); build with `ModalRail.from_track`.
 
     Parameters
     ----------
@@ -238,8 +241,7 @@ class ModalRail:
             raise ValueError(f"modal_damping_matrix must be ({n}, {n}) for {n} modes, got shape {c_m.shape}")
         if not np.all(np.isfinite(c_m)) or np.any(np.diag(c_m) < 0):
             raise ValueError("modal_damping_matrix must be finite with a diagonal >= 0 1/s")
-        if damping not in ("full", "diagonal"):
-            raise ValueError(f"damping must be 'full' or 'diagonal', got {damping!r}")
+        q.choice("damping", damping, ("full", "diagonal"))
         self.mode_set = mode_set
         self.mesh: TrackMesh = mode_set.mesh
         self.damping = damping
@@ -386,11 +388,10 @@ class ModalRail:
         x : float  Position [m].
         direction : str  "vertical" or "lateral".
         """
-        f = np.atleast_1d(np.asarray(freqs, dtype=float))
-        if f.ndim != 1 or not np.all(np.isfinite(f)) or np.any(f < 0):
-            raise ValueError(f"freqs must be a 1-D array of finite frequencies >= 0 Hz, got {freqs!r}")
-        if direction not in ("lateral", "vertical"):
-            raise ValueError(f"direction must be 'vertical' or 'lateral', got {direction!r}")
+        f = np.atleast_1d(q.array("freqs", freqs, "Hz", minimum=0.0))
+        if f.ndim != 1:
+            raise ValueError(f"freqs must be a scalar or a 1-D array [Hz], got shape {f.shape}")
+        q.choice("direction", direction, ("vertical", "lateral"))
         position = self.mesh.check_positions([x], "x")
         located = self._locate(position)
         block = self._blocks[direction]
@@ -438,8 +439,7 @@ class ModalRail:
         return x
 
     def _split_forces(self, positions, forces, direction: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        if direction not in _CONTACT_DIRECTIONS:
-            raise ValueError(f"direction must be one of {_CONTACT_DIRECTIONS}, got {direction!r}")
+        q.choice("direction", direction, _CONTACT_DIRECTIONS)
         x = self._positions(positions)
         f = np.asarray(forces, dtype=float)
         expected = (len(x), 2) if direction == "both" else (len(x),)
@@ -451,17 +451,6 @@ class ModalRail:
             # contiguous copies: one compiled signature of the step kernel for every direction
             return x, {"lateral": np.ascontiguousarray(f[:, 0]), "vertical": np.ascontiguousarray(f[:, 1])}
         return x, {direction: f}
-
-    @staticmethod
-    def _check_dt(dt) -> float:
-        if (
-            isinstance(dt, bool)
-            or not isinstance(dt, (int, float, np.floating))
-            or not math.isfinite(dt)
-            or dt <= 0
-        ):
-            raise ValueError(f"dt must be a finite time step > 0 s, got {dt!r}")
-        return float(dt)
 
     def set_static(self, positions, forces, direction: str = "vertical") -> None:
         """Set the state to static equilibrium under constant forces at positions (a "steady" start)."""
@@ -486,9 +475,8 @@ class ModalRail:
         positions : array_like  Force positions at the end of the step [m].
         direction : str  "vertical", "lateral" or "both".
         """
-        dt = self._check_dt(dt)
-        if direction not in _CONTACT_DIRECTIONS:
-            raise ValueError(f"direction must be one of {_CONTACT_DIRECTIONS}, got {direction!r}")
+        dt = q.positive("dt", dt, "s")
+        q.choice("direction", direction, _CONTACT_DIRECTIONS)
         x = self._positions(positions)
         located = self._locate(x)
         names = ("lateral", "vertical") if direction == "both" else (direction,)
@@ -536,7 +524,7 @@ class ModalRail:
         -------
         RailPointResponse  Displacement [m] and velocity [m/s] at the positions, same shape as forces.
         """
-        dt = self._check_dt(dt)
+        dt = q.positive("dt", dt, "s")
         x, loads = self._split_forces(positions, forces, direction)
         located = self._locate(x)
         out_u, out_v = {}, {}
@@ -679,16 +667,14 @@ def _residual_flexibility(track: DiscreteTrack, mode_set: ModeSet) -> dict[str, 
     lam = mode_set.angular_frequencies**2
     out = {}
     for direction, columns in (("lateral", [0, 1, 6, 7]), ("vertical", [2, 3, 8, 9])):
-        block = track._block(direction)
+        block = track.block_matrices(direction)
         elem = mesh.element_dofs[:, columns]  # global dofs (n_el, 4)
         field = np.unique(elem)
-        local = np.searchsorted(block["dofs"], field)
-        present = (local < len(block["dofs"])) & (
-            block["dofs"][np.minimum(local, len(block["dofs"]) - 1)] == field
-        )
-        bw = block["bandwidth"]
-        stiffness = block["banded"]["K_rail"] + block["banded"]["K_support"]
-        rhs = np.zeros((len(block["dofs"]), int(present.sum())))
+        local = np.searchsorted(block.dofs, field)
+        present = (local < len(block.dofs)) & (block.dofs[np.minimum(local, len(block.dofs) - 1)] == field)
+        bw = block.bandwidth
+        stiffness = block.banded["K_rail"] + block.banded["K_support"]
+        rhs = np.zeros((len(block.dofs), int(present.sum())))
         rhs[local[present], np.arange(int(present.sum()))] = 1.0
         sol = scipy.linalg.solve_banded((bw, bw), stiffness, rhs, check_finite=False)
         static = np.zeros((len(field), len(field)))

@@ -71,6 +71,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+import quantities as q
+from track_models.params import DEFAULT_TRACK
+from track_models.sections import CHN60
+
 __all__ = [
     "BeamCoefficients",
     "beam_coefficients",
@@ -92,62 +96,30 @@ _SECTION_ATTRIBUTES = ("E", "G", "I_vertical", "I_lateral", "torsion_constant", 
 # --------------------------------------------------------------------------------------------------
 # validation helpers
 # --------------------------------------------------------------------------------------------------
-def _float(name: str, value, unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number [{unit}], got {value!r}") from exc
-    if math.isnan(v):
-        raise ValueError(f"{name} must not be NaN, got {value!r}")
-    return v
-
-
-def _positive(name: str, value, unit: str) -> float:
-    v = _float(name, value, unit)
-    if not (v > 0 and math.isfinite(v)):
-        raise ValueError(f"{name} must be > 0 {unit} and finite, got {value!r}")
-    return v
-
-
-def _nonnegative(name: str, value, unit: str) -> float:
-    v = _float(name, value, unit)
-    if not (v >= 0 and math.isfinite(v)):
-        raise ValueError(f"{name} must be >= 0 {unit} and finite, got {value!r}")
-    return v
-
-
-def _radius(value) -> float:
-    v = _float("radius", value, "m")
-    if not v > 0:
-        raise ValueError(f"radius must be > 0 m (use math.inf for straight track), got {value!r}")
-    return v
-
-
-def _direction(value) -> str:
-    if value not in DIRECTIONS:
-        raise ValueError(f"direction must be one of {DIRECTIONS}, got {value!r}")
-    return value
-
-
 def _frequencies(freqs) -> np.ndarray:
-    try:
-        f = np.asarray(freqs, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"freqs must be real numbers [Hz], got {freqs!r}") from exc
+    f = q.array("freqs", freqs, "Hz", minimum=0.0)
     if f.ndim > 1:
         raise ValueError(f"freqs must be a scalar or 1-D array [Hz], got shape {f.shape}")
-    if np.any(~np.isfinite(f)) or np.any(f < 0):
-        bad = f[~np.isfinite(f) | (f < 0)].flat[0]
-        raise ValueError(f"freqs must be finite and >= 0 Hz, got {float(bad)!r}")
     return f
+
+
+def _stiffness(direction, kz, ky) -> float:
+    """The fastener stiffness acting in `direction` [N/m], checked (> 0)."""
+    return q.positive("kz", kz, "N/m") if direction == "vertical" else q.positive("ky", ky, "N/m")
+
+
+def _support(direction, sleeper_spacing, kz, cz, ky, cy) -> tuple[float, float, float]:
+    """(d_f [m], k [N/m], c [N s/m]) of the fasteners acting in `direction`, checked."""
+    d = q.positive("sleeper_spacing", sleeper_spacing, "m")
+    k = _stiffness(direction, kz, ky)
+    c = q.nonnegative("cz", cz, "N s/m") if direction == "vertical" else q.nonnegative("cy", cy, "N s/m")
+    return d, k, c
 
 
 def _resolve_section(section):
     """The rail section: a RailSection-like object (E, G, I_vertical, I_lateral, torsion_constant,
     mass_per_length in SI units); None means ``track_models.sections.CHN60``."""
     if section is None:
-        from track_models.sections import CHN60  # lazy: the sections module is owned elsewhere
-
         section = CHN60
     missing = [a for a in _SECTION_ATTRIBUTES if not hasattr(section, a)]
     if missing:
@@ -156,7 +128,7 @@ def _resolve_section(section):
             f"{', '.join(missing)}"
         )
     for name, unit in zip(_SECTION_ATTRIBUTES, ("Pa", "Pa", "m^4", "m^4", "m^4", "kg/m"), strict=True):
-        _positive(f"section.{name}", getattr(section, name), unit)
+        q.positive(f"section.{name}", getattr(section, name), unit)
     return section
 
 
@@ -185,7 +157,7 @@ class BeamCoefficients:
             )
         if not np.isfinite(self.a3) or not np.isfinite(self.a2):
             raise ValueError(f"a3 and a2 must be finite, got a3={self.a3!r}, a2={self.a2!r}")
-        _positive("mass_per_length", self.mass_per_length, "kg/m")
+        q.positive("mass_per_length", self.mass_per_length, "kg/m")
 
     def dynamic_stiffness(self, wavenumber, omega) -> np.ndarray:
         """D(s) = a4 s**4 - i a3 s**3 - a2 s**2 - m omega**2 for exp(i s x) [N/m^2] (Eq. 29 less k*).
@@ -197,7 +169,8 @@ class BeamCoefficients:
 
 
 def beam_coefficients(
-    section=None, direction="vertical", radius=math.inf, loss_factor=0.0, odd_term="paper"
+    section=None, direction="vertical", radius=DEFAULT_TRACK.radius, loss_factor=DEFAULT_TRACK.loss_factor,
+    odd_term="paper",
 ) -> BeamCoefficients:
     """Rail operator coefficients for one direction (Eq. 21 vertical, Eq. 16 lateral).
 
@@ -212,11 +185,10 @@ def beam_coefficients(
         "eq17": (E I_v + G J)/R**2, what substituting Eq. (20) into Eq. (17) gives.
     """
     section = _resolve_section(section)
-    direction = _direction(direction)
-    R = _radius(radius)
-    eta = _nonnegative("loss_factor", loss_factor, "")
-    if odd_term not in ("paper", "eq17"):
-        raise ValueError(f"odd_term must be 'paper' or 'eq17', got {odd_term!r}")
+    direction = q.choice("direction", direction, DIRECTIONS)
+    R = q.positive("radius", radius, "m", allow_inf=True)
+    eta = q.nonnegative("loss_factor", loss_factor)
+    q.choice("odd_term", odd_term, ("paper", "eq17"))
     damp = 1.0 + 1j * eta
     EI_v = section.E * section.I_vertical * damp
     EI_l = section.E * section.I_lateral * damp
@@ -230,12 +202,6 @@ def beam_coefficients(
         return BeamCoefficients(a4=EI_v, a3=a3, a2=a2, mass_per_length=m)
     a2 = EI_l * curvature**2  # Eq. (16): E I_z (u'''' + u''/R^2)
     return BeamCoefficients(a4=EI_l, a3=0.0 + 0.0j, a2=a2, mass_per_length=m)
-
-
-def _support(direction, kz, cz, ky, cy) -> tuple[float, float]:
-    if direction == "vertical":
-        return _positive("kz", kz, "N/m"), _nonnegative("cz", cz, "N s/m")
-    return _positive("ky", ky, "N/m"), _nonnegative("cy", cy, "N s/m")
 
 
 def _inertia_omega(omega: np.ndarray, damped: bool) -> np.ndarray:
@@ -350,19 +316,9 @@ def _receptance_space_harmonics(
 # public functions
 # --------------------------------------------------------------------------------------------------
 def receptance(
-    freqs,
-    x=0.0,
-    direction="vertical",
-    section=None,
-    sleeper_spacing=0.6,
-    kz=40e6,
-    cz=50e3,
-    ky=15e6,
-    cy=50e3,
-    radius=math.inf,
-    loss_factor=0.0,
-    n_harmonics=None,
-    n_kappa=128,
+    freqs, x=0.0, direction="vertical", section=None, sleeper_spacing=DEFAULT_TRACK.sleeper_spacing,
+    kz=DEFAULT_TRACK.kz, cz=DEFAULT_TRACK.cz, ky=DEFAULT_TRACK.ky, cy=DEFAULT_TRACK.cy,
+    radius=DEFAULT_TRACK.radius, loss_factor=DEFAULT_TRACK.loss_factor, n_harmonics=None, n_kappa=128,
     odd_term="paper",
 ) -> np.ndarray:
     """Point receptance of the infinite, discretely supported, curved rail [m/N] (Eqs. 24-32, corrected).
@@ -379,6 +335,7 @@ def receptance(
     ky, cy : float  Lateral fastener stiffness [N/m] (> 0) and viscous damping [N s/m] (>= 0).
     radius : float  Curve radius R [m], > 0; math.inf for straight track.
     loss_factor : float  Rail material loss factor eta [-] (E* and G*, Eq. 22).
+        The support defaults are `track_models.params.DEFAULT_TRACK`.
     n_harmonics : int or None  None: exact closed form (transfer matrix, all harmonics); N >= 1: sum of
         the space harmonics n = -N..N of Eq. (24) with the support coupling and an ``n_kappa``-point
         Brillouin-zone quadrature.
@@ -392,43 +349,36 @@ def receptance(
     complex array shaped like ``freqs``: u(x)/F [m/N], exp(+i omega t); a positive real part is a
     displacement in the load direction.
     """
-    f = _frequencies(freqs)
-    direction = _direction(direction)
-    d = _positive("sleeper_spacing", sleeper_spacing, "m")
-    x_value = _float("x", x, "m")
-    if not math.isfinite(x_value):
-        raise ValueError(f"x must be finite [m], got {x!r}")
-    x0 = x_value % d
-    k, c = _support(direction, kz, cz, ky, cy)
-    coeffs = beam_coefficients(section, direction, radius, loss_factor, odd_term)
-    damped = c > 0 or loss_factor > 0
-    omega = 2.0 * math.pi * np.atleast_1d(f)
-    k_support = k + 1j * omega * c  # k* = k + i c omega (text after Eq. 23)
+    f, d, coeffs, omega, k_support, damped = _operator(
+        freqs, direction, section, sleeper_spacing, kz, cz, ky, cy, radius, loss_factor, odd_term
+    )
+    x0 = q.finite("x", x, "m") % d
     if n_harmonics is None:
         result = _receptance_transfer_matrix(coeffs, omega, k_support, d, x0, damped)
     else:
-        if isinstance(n_harmonics, bool) or not isinstance(n_harmonics, (int, np.integer)) or n_harmonics < 1:
-            raise ValueError(f"n_harmonics must be None or an integer >= 1, got {n_harmonics!r}")
-        if isinstance(n_kappa, bool) or not isinstance(n_kappa, (int, np.integer)) or n_kappa < 8:
-            raise ValueError(f"n_kappa must be an integer >= 8, got {n_kappa!r}")
+        q.integer("n_harmonics", n_harmonics, minimum=1)
+        q.integer("n_kappa", n_kappa, minimum=8)
         result = _receptance_space_harmonics(
             coeffs, omega, k_support, d, x0, damped, int(n_harmonics), int(n_kappa)
         )
     return result.reshape(f.shape)
 
 
+def _operator(freqs, direction, section, sleeper_spacing, kz, cz, ky, cy, radius, loss_factor, odd_term):
+    """Checked inputs of `receptance` and `propagation_constants`: (freqs [Hz], d_f [m], the beam
+    coefficients, omega [rad/s], k* = k + i c omega [N/m] (text after Eq. 23), whether anything damps)."""
+    f = _frequencies(freqs)
+    direction = q.choice("direction", direction, DIRECTIONS)
+    d, k, c = _support(direction, sleeper_spacing, kz, cz, ky, cy)
+    coeffs = beam_coefficients(section, direction, radius, loss_factor, odd_term)
+    omega = 2.0 * math.pi * np.atleast_1d(f)
+    return f, d, coeffs, omega, k + 1j * omega * c, c > 0 or loss_factor > 0
+
+
 def propagation_constants(
-    freqs,
-    direction="vertical",
-    section=None,
-    sleeper_spacing=0.6,
-    kz=40e6,
-    cz=50e3,
-    ky=15e6,
-    cy=50e3,
-    radius=math.inf,
-    loss_factor=0.0,
-    odd_term="paper",
+    freqs, direction="vertical", section=None, sleeper_spacing=DEFAULT_TRACK.sleeper_spacing,
+    kz=DEFAULT_TRACK.kz, cz=DEFAULT_TRACK.cz, ky=DEFAULT_TRACK.ky, cy=DEFAULT_TRACK.cy,
+    radius=DEFAULT_TRACK.radius, loss_factor=DEFAULT_TRACK.loss_factor, odd_term="paper",
 ) -> np.ndarray:
     """Floquet propagation constants mu = ln(lambda) of the two waves decaying towards +x (Mead 1970).
 
@@ -437,13 +387,10 @@ def propagation_constants(
     wave first; the decay rate along the rail is -20 log10(e) Re(mu)/d_f [dB/m].
     Parameters as for ``receptance``.
     """
-    f = _frequencies(freqs)
-    direction = _direction(direction)
-    d = _positive("sleeper_spacing", sleeper_spacing, "m")
-    k, c = _support(direction, kz, cz, ky, cy)
-    coeffs = beam_coefficients(section, direction, radius, loss_factor, odd_term)
-    omega = 2.0 * math.pi * np.atleast_1d(f)
-    T = _bay_transfer(coeffs, omega, k + 1j * omega * c, d, 0.0, c > 0 or loss_factor > 0)
+    _, d, coeffs, omega, k_support, damped = _operator(
+        freqs, direction, section, sleeper_spacing, kz, cz, ky, cy, radius, loss_factor, odd_term
+    )
+    T = _bay_transfer(coeffs, omega, k_support, d, 0.0, damped)
     lam, _ = _floquet(T)
     mu = np.log(lam[:, :2])
     order = np.argsort(-mu.real, axis=1)
@@ -462,15 +409,8 @@ def _undamped_characteristic(coeffs, k_support, d, sign, frequencies) -> np.ndar
 
 
 def band_edge_frequencies(
-    f_max,
-    direction="vertical",
-    section=None,
-    sleeper_spacing=0.6,
-    kz=40e6,
-    ky=15e6,
-    radius=math.inf,
-    odd_term="paper",
-    resolution=1.0,
+    f_max, direction="vertical", section=None, sleeper_spacing=DEFAULT_TRACK.sleeper_spacing,
+    kz=DEFAULT_TRACK.kz, ky=DEFAULT_TRACK.ky, radius=DEFAULT_TRACK.radius, odd_term="paper", resolution=1.0,
 ) -> dict[str, np.ndarray]:
     """Band edges of the undamped periodic rail up to f_max [Hz] (damping and loss factor ignored).
 
@@ -481,11 +421,11 @@ def band_edge_frequencies(
     resonance of the discretely supported rail; a long finite track's low-order modes cluster just
     above it.  Returns {"kappa_zero": array [Hz], "kappa_pi": array [Hz]}.
     """
-    f_max = _positive("f_max", f_max, "Hz")
-    resolution = _positive("resolution", resolution, "Hz")
-    direction = _direction(direction)
-    d = _positive("sleeper_spacing", sleeper_spacing, "m")
-    k = _positive("kz" if direction == "vertical" else "ky", kz if direction == "vertical" else ky, "N/m")
+    f_max = q.positive("f_max", f_max, "Hz")
+    resolution = q.positive("resolution", resolution, "Hz")
+    direction = q.choice("direction", direction, DIRECTIONS)
+    d = q.positive("sleeper_spacing", sleeper_spacing, "m")
+    k = _stiffness(direction, kz, ky)
     coeffs = beam_coefficients(section, direction, radius, 0.0, odd_term)
     grid = np.arange(resolution / 2.0, f_max + resolution, resolution)
     edges = {}
@@ -507,13 +447,8 @@ def band_edge_frequencies(
 
 
 def rail_on_pad_frequency(
-    direction="vertical",
-    section=None,
-    sleeper_spacing=0.6,
-    kz=40e6,
-    ky=15e6,
-    radius=math.inf,
-    odd_term="paper",
+    direction="vertical", section=None, sleeper_spacing=DEFAULT_TRACK.sleeper_spacing, kz=DEFAULT_TRACK.kz,
+    ky=DEFAULT_TRACK.ky, radius=DEFAULT_TRACK.radius, odd_term="paper",
 ) -> float:
     """Lowest band edge (kappa = 0) of the undamped periodic rail: the rail-on-pad resonance [Hz].
 
@@ -521,8 +456,8 @@ def rail_on_pad_frequency(
     (slightly lower, because the rail bends between fasteners).  Parameters as for ``receptance``.
     """
     section = _resolve_section(section)
-    d = _positive("sleeper_spacing", sleeper_spacing, "m")
-    k = _positive("kz" if direction == "vertical" else "ky", kz if direction == "vertical" else ky, "N/m")
+    d = q.positive("sleeper_spacing", sleeper_spacing, "m")
+    k = _stiffness(direction, kz, ky)
     guess = math.sqrt(k / (section.mass_per_length * d)) / (2.0 * math.pi)
     edges = band_edge_frequencies(
         2.0 * guess, direction, section, d, kz, ky, radius, odd_term, resolution=guess / 200.0
@@ -533,13 +468,8 @@ def rail_on_pad_frequency(
 
 
 def pinned_pinned_frequency(
-    direction="vertical",
-    section=None,
-    sleeper_spacing=0.6,
-    kz=40e6,
-    ky=15e6,
-    radius=math.inf,
-    odd_term="paper",
+    direction="vertical", section=None, sleeper_spacing=DEFAULT_TRACK.sleeper_spacing, kz=DEFAULT_TRACK.kz,
+    ky=DEFAULT_TRACK.ky, radius=DEFAULT_TRACK.radius, odd_term="paper",
 ) -> float:
     """Pinned-pinned band edge (kappa = pi/d_f, fasteners at the nodes) of the undamped rail [Hz].
 
@@ -548,8 +478,9 @@ def pinned_pinned_frequency(
     1970); this function finds the kappa = pi band edge nearest to that value.
     """
     section = _resolve_section(section)
-    d = _positive("sleeper_spacing", sleeper_spacing, "m")
-    EI = section.E * (section.I_vertical if _direction(direction) == "vertical" else section.I_lateral)
+    d = q.positive("sleeper_spacing", sleeper_spacing, "m")
+    direction = q.choice("direction", direction, DIRECTIONS)
+    EI = section.E * (section.I_vertical if direction == "vertical" else section.I_lateral)
     guess = (math.pi / d) ** 2 * math.sqrt(EI / section.mass_per_length) / (2.0 * math.pi)
     edges = band_edge_frequencies(
         1.5 * guess, direction, section, d, kz, ky, radius, odd_term, resolution=guess / 500.0

@@ -1,6 +1,8 @@
-"""Figures of track results: receptance magnitude and phase against frequency (as the paper's Fig. 5).
+"""Figures of track results: receptance magnitude and phase against frequency (as the paper's Fig. 5),
+and the one way track figures are written (`save_figure`: atomically, no half-written image left).
 
-Uses matplotlib with the non-interactive Agg backend, so it works on headless machines and in tests.
+Uses matplotlib's object-oriented `Figure` (no pyplot state, no backend switch), so it works on headless
+machines and in tests.
 """
 
 from __future__ import annotations
@@ -10,7 +12,24 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_receptance"]
+__all__ = ["plot_receptance", "save_figure"]
+
+
+def save_figure(fig, path) -> Path:
+    """Write a matplotlib figure to `path` (format from the suffix), creating parent folders.
+
+    The image is written under a temporary name and renamed, so a failed write leaves no file with
+    the final name. Returns the path.
+    """
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".partial" + out.suffix)
+    try:
+        fig.savefig(tmp, dpi=120)
+        tmp.replace(out)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return out
 
 
 def plot_receptance(freqs, curves: Mapping[str, np.ndarray], path, title: str | None = None) -> Path:
@@ -31,10 +50,7 @@ def plot_receptance(freqs, curves: Mapping[str, np.ndarray], path, title: str | 
     ------
     ValueError  No curves, a curve of the wrong length, non-finite values, or non-finite frequencies.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     f = np.asarray(freqs, dtype=float)
     if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)):
@@ -53,11 +69,8 @@ def plot_receptance(freqs, curves: Mapping[str, np.ndarray], path, title: str | 
         if not np.all(np.isfinite(u)):
             raise ValueError(f"curve {label!r} contains non-finite values")
         checked[label] = u
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig, (ax_mag, ax_phase) = plt.subplots(
-        2, 1, sharex=True, figsize=(7.0, 6.0), gridspec_kw={"height_ratios": [2, 1]}
-    )
+    fig = Figure(figsize=(7.0, 6.0))
+    ax_mag, ax_phase = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     for label, u in checked.items():
         ax_mag.semilogy(f, np.abs(u), label=label)
         ax_phase.plot(f, np.degrees(np.angle(u)), label=label)
@@ -73,13 +86,4 @@ def plot_receptance(freqs, curves: Mapping[str, np.ndarray], path, title: str | 
         ax_mag.set_title(title)
     ax_mag.set_xlim(float(f.min()), float(f.max()) if f.max() > f.min() else float(f.min()) + 1.0)
     fig.tight_layout()
-    # Write under a temporary name first so a failed save leaves no half-written figure behind.
-    tmp = out.with_name(out.name + ".partial" + out.suffix)
-    try:
-        fig.savefig(tmp, dpi=120)
-        tmp.replace(out)
-    finally:
-        plt.close(fig)
-        if tmp.exists():
-            tmp.unlink()
-    return out
+    return save_figure(fig, path)

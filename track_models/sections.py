@@ -12,9 +12,10 @@ its rail came from.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+
+import quantities as q
 
 __all__ = ["RailSection", "CHN60", "UIC60", "by_name", "shear_modulus_from_poisson"]
 
@@ -27,19 +28,12 @@ DEFAULT_POISSON_RATIO = 0.3
 # the ordinary scatter between sources.
 _MASS_CONSISTENCY_TOLERANCE = 0.03
 
-_POSITIVE_FIELDS = (
-    "E",
-    "G",
-    "density",
-    "area",
-    "I_vertical",
-    "I_lateral",
-    "torsion_constant",
-    "polar_moment",
-    "mass_per_length",
-    "height",
-    "foot_width",
-)
+#: The fields that must be finite and > 0, with their units.
+_POSITIVE_FIELDS = {
+    "E": "Pa", "G": "Pa", "density": "kg/m^3", "area": "m^2", "I_vertical": "m^4", "I_lateral": "m^4",
+    "torsion_constant": "m^4", "polar_moment": "m^4", "mass_per_length": "kg/m", "height": "m",
+    "foot_width": "m",
+}
 
 
 def shear_modulus_from_poisson(young_modulus: float, poisson_ratio: float = DEFAULT_POISSON_RATIO) -> float:
@@ -54,10 +48,9 @@ def shear_modulus_from_poisson(young_modulus: float, poisson_ratio: float = DEFA
     -------
     float  Shear modulus G [Pa].
     """
-    if not math.isfinite(young_modulus) or young_modulus <= 0:
-        raise ValueError(f"young_modulus must be a finite number > 0 Pa, got {young_modulus!r}")
-    if not math.isfinite(poisson_ratio) or not -1.0 < poisson_ratio < 0.5:
-        raise ValueError(f"poisson_ratio must be in (-1, 0.5), got {poisson_ratio!r}")
+    q.positive("young_modulus", young_modulus, "Pa")
+    q.number("poisson_ratio", poisson_ratio, minimum=-1.0, maximum=0.5, strict_minimum=True,
+             strict_maximum=True)
     return young_modulus / (2.0 * (1.0 + poisson_ratio))
 
 
@@ -107,12 +100,8 @@ class RailSection:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise ValueError(f"name must be a non-empty string, got {self.name!r}")
-        for field_name in _POSITIVE_FIELDS:
-            value = getattr(self, field_name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise ValueError(
-                    f"{field_name} of rail section {self.name} must be a finite number > 0, got {value!r}"
-                )
+        for field_name, unit in _POSITIVE_FIELDS.items():
+            q.positive(f"{field_name} of rail section {self.name}", getattr(self, field_name), unit)
         if self.polar_moment < max(self.I_vertical, self.I_lateral):
             raise ValueError(
                 f"polar_moment of rail section {self.name} ({self.polar_moment!r} m^4) must be "
@@ -134,16 +123,6 @@ class RailSection:
             )
         # A plain dict copy (not a MappingProxyType) so that sections pickle for parallel sweeps.
         object.__setattr__(self, "source", dict(self.source))
-
-    @property
-    def young_modulus(self) -> float:
-        """Young's modulus E [Pa] (alias of `E`)."""
-        return self.E
-
-    @property
-    def shear_modulus(self) -> float:
-        """Shear modulus G [Pa] (alias of `G`)."""
-        return self.G
 
     @property
     def bending_stiffness_vertical(self) -> float:
@@ -172,18 +151,9 @@ _DATA_FILE = "shared/data/rail_section_properties.txt"
 
 _CHN60_E = 2.059e11
 CHN60 = RailSection(
-    name="CHN60",
-    E=_CHN60_E,
-    G=shear_modulus_from_poisson(_CHN60_E),
-    density=7800.0,
-    area=77.45 * _CM2,
-    I_vertical=3217.0 * _CM4,
-    I_lateral=524.0 * _CM4,
-    torsion_constant=210.4 * _CM4,
-    polar_moment=3741.0 * _CM4,
-    mass_per_length=60.64,
-    height=0.176,
-    foot_width=0.150,
+    name="CHN60", E=_CHN60_E, G=shear_modulus_from_poisson(_CHN60_E), density=7800.0, area=77.45 * _CM2,
+    I_vertical=3217.0 * _CM4, I_lateral=524.0 * _CM4, torsion_constant=210.4 * _CM4,
+    polar_moment=3741.0 * _CM4, mass_per_length=60.64, height=0.176, foot_width=0.150,
     source={
         "standard": "Chinese 60 kg/m rail, GB 2585 / TB/T 2344; values as collected in " + _DATA_FILE,
         "E": "Zhai, Wang & Lin (2004) J. Sound Vib. 270:673-683; Hindawi Adv. Civ. Eng. 2021, "
@@ -204,18 +174,9 @@ CHN60 = RailSection(
 
 _UIC60_E = 2.1e11
 UIC60 = RailSection(
-    name="UIC60",
-    E=_UIC60_E,
-    G=shear_modulus_from_poisson(_UIC60_E),
-    density=7850.0,
-    area=76.86 * _CM2,
-    I_vertical=3055.0 * _CM4,
-    I_lateral=512.9 * _CM4,
-    torsion_constant=186.7 * _CM4,
-    polar_moment=(3055.0 + 512.9) * _CM4,
-    mass_per_length=60.34,
-    height=0.172,
-    foot_width=0.150,
+    name="UIC60", E=_UIC60_E, G=shear_modulus_from_poisson(_UIC60_E), density=7850.0, area=76.86 * _CM2,
+    I_vertical=3055.0 * _CM4, I_lateral=512.9 * _CM4, torsion_constant=186.7 * _CM4,
+    polar_moment=(3055.0 + 512.9) * _CM4, mass_per_length=60.34, height=0.172, foot_width=0.150,
     source={
         "standard": "UIC 60 (EN 13674-1 / UIC 860); values as collected in " + _DATA_FILE + " from GitHub "
         "xcfem/xc bs_en_13674-1_rail_sections.json",

@@ -25,6 +25,7 @@ CHN60 (``track_models.sections``) and are what the tests in tests/reference and 
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from dataclasses import dataclass, field
@@ -33,7 +34,12 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
+import quantities as q
 from track_models import analytic, periodic, superharmonic
+from track_models.discrete import DiscreteTrack
+from track_models.params import DEFAULT_TRACK, TrackParams
+from track_models.plots import save_figure
+from track_models.sections import CHN60
 
 __all__ = [
     "MethodComparison",
@@ -47,6 +53,8 @@ __all__ = [
     "table2_check",
     "plot_radius_receptance",
     "LIGHT_DAMPING_CZ",
+    "LIGHT_DAMPING_TRACK",
+    "PAPER_RADII",
     "PAPER_TABLE2_RADIUS",
 ]
 
@@ -56,6 +64,11 @@ logger = logging.getLogger(__name__)
 #: resonance (c/d_f / (2 sqrt(k/d_f m)) for CHN60, k = 40 MN/m, d_f = 0.6 m), so that the peak is sharp
 #: enough to compare frequencies; 50 kN s/m (the metro value in shared/data) gives ~0.66, no clear peak.
 LIGHT_DAMPING_CZ = 5e3
+#: The default support with that light damping (the method comparison's default track).
+LIGHT_DAMPING_TRACK = dataclasses.replace(DEFAULT_TRACK, cz=LIGHT_DAMPING_CZ)
+
+#: The radii of the paper's Fig. 5 / Sec. 4.2 and straight track [m].
+PAPER_RADII = (200.0, 300.0, 400.0, 1000.0, math.inf)
 
 #: Radius assumed for the paper's Table 2 [m]: its 0.6 m row (190 Hz) is the R = 300 m track of Sec. 4.2
 #: ("the 4th-order bending torsional vibration of 190 Hz in the curved track with a radius of 300 m").
@@ -63,11 +76,7 @@ PAPER_TABLE2_RADIUS = 300.0
 
 
 def _section(section):
-    if section is None:
-        from track_models.sections import CHN60
-
-        return CHN60
-    return section
+    return CHN60 if section is None else section
 
 
 def _band_peak(freqs: np.ndarray, values: np.ndarray, band: tuple[float, float]) -> tuple[float, bool]:
@@ -93,7 +102,6 @@ class MethodComparison:
     pinned_pinned_peak : dict  Name -> (frequency of max |U| in the high band [Hz], is interior peak).
     pinned_pinned_frequency : float  Euler closed form (pi/d_f)**2 sqrt(EI/m)/(2 pi) [Hz].
     pinned_pinned_band_edge : float  kappa = pi band edge of the periodic model [Hz].
-    notes : tuple of str  What was skipped and why.
     """
 
     freqs_low: np.ndarray
@@ -106,30 +114,19 @@ class MethodComparison:
     pinned_pinned_peak: dict
     pinned_pinned_frequency: float
     pinned_pinned_band_edge: float
-    notes: tuple = field(default_factory=tuple)
 
 
 def compare_receptance_methods(
-    section=None,
-    sleeper_spacing=0.6,
-    kz=40e6,
-    cz=LIGHT_DAMPING_CZ,
-    n_bays=200,
-    band=(50.0, 400.0),
-    band_step=0.5,
-    high_band=(1000.0, 1800.0),
-    high_step=2.0,
-    include_fe=True,
-    plot_path=None,
+    section=None, track: TrackParams = LIGHT_DAMPING_TRACK, n_bays=200, band=(50.0, 400.0), band_step=0.5,
+    high_band=(1000.0, 1800.0), high_step=2.0, include_fe=True, plot_path=None,
 ) -> MethodComparison:
     """Vertical point receptance by the periodic, finite-element and continuous methods.
 
     Parameters
     ----------
     section : RailSection or None  Rail (None: CHN60).
-    sleeper_spacing : float  d_f [m].
-    kz, cz : float  Fastener stiffness [N/m] and damping [N s/m] (default light damping, see
-        ``LIGHT_DAMPING_CZ``).
+    track : TrackParams  Support: d_f [m], k_z [N/m], c_z [N s/m] (default ``LIGHT_DAMPING_TRACK``, the
+        default support with light damping, see ``LIGHT_DAMPING_CZ``).
     n_bays : int  Bays of the finite-element rail; 200 (120 m) keeps end reflections below ~1 % at
         400 Hz with light damping (100 bays: up to 10 % above a sleeper).
     band, band_step : (float, float), float  Comparison band and grid step [Hz].
@@ -138,13 +135,13 @@ def compare_receptance_methods(
     plot_path : str or Path or None  Write |U| and phase of all curves there.
     """
     section = _section(section)
-    d = float(sleeper_spacing)
+    d, kz, cz = float(track.sleeper_spacing), track.kz, track.cz
     EI = section.E * section.I_vertical
     m = section.mass_per_length
     f_low = np.arange(band[0], band[1] + band_step / 2, band_step)
     f_high = np.arange(high_band[0], high_band[1] + high_step / 2, high_step)
     positions = {"mid-span": d / 2.0, "above sleeper": 0.0}
-    low, high, notes = {}, {}, []
+    low, high = {}, {}
     for label, x in positions.items():
         low[f"periodic {label}"] = periodic.receptance(f_low, x, "vertical", section, d, kz, cz)
         high[f"periodic {label}"] = periodic.receptance(f_high, x, "vertical", section, d, kz, cz)
@@ -152,23 +149,13 @@ def compare_receptance_methods(
     low["continuous"] = analytic.continuous_receptance(f_low, EI, m, kz / d, c=cz / d)
     high["continuous"] = analytic.continuous_receptance(f_high, EI, m, kz / d, c=cz / d)
     if include_fe:
-        try:
-            from track_models.discrete import DiscreteTrack
-        except ImportError as exc:  # pragma: no cover - depends on the other module being present
-            notes.append(f"finite-element rail skipped: {exc}")
-        else:
-            track = DiscreteTrack(
-                section=section,
-                sleeper_spacing=d,
-                n_bays=n_bays,
-                kz=kz,
-                cz=cz,
-                max_frequency=float(high_band[1]),
-            )
-            fe_positions = {"mid-span": track.midspan_position(), "above sleeper": track.sleeper_position()}
-            for label, x in fe_positions.items():
-                low[f"FE {label}"] = track.receptance(f_low, x, "vertical")
-                high[f"FE {label}"] = track.receptance(f_high, x, "vertical")
+        rail = DiscreteTrack.from_track(
+            track, section=section, n_bays=n_bays, max_frequency=float(high_band[1])
+        )
+        fe_positions = {"mid-span": rail.midspan_position(), "above sleeper": rail.sleeper_position()}
+        for label, x in fe_positions.items():
+            low[f"FE {label}"] = rail.receptance(f_low, x, "vertical")
+            high[f"FE {label}"] = rail.receptance(f_high, x, "vertical")
     ref = np.abs(low["continuous"])
     peaks = {name: _band_peak(f_low, u, band)[0] for name, u in low.items()}
     max_diff = {name: float(np.max(np.abs(np.abs(u) / ref - 1.0))) for name, u in low.items()}
@@ -182,7 +169,7 @@ def compare_receptance_methods(
     pp_closed = (math.pi / d) ** 2 * math.sqrt(EI / m) / (2.0 * math.pi)
     pp_edge = periodic.pinned_pinned_frequency("vertical", section, d, kz)
     result = MethodComparison(
-        f_low, f_high, low, high, peaks, max_diff, to_periodic, pp_peaks, pp_closed, pp_edge, tuple(notes)
+        f_low, f_high, low, high, peaks, max_diff, to_periodic, pp_peaks, pp_closed, pp_edge
     )
     if plot_path is not None:
         _plot_curves(
@@ -246,17 +233,8 @@ class CurvatureStudy:
 
 
 def curvature_study(
-    radii=(200.0, 300.0, 400.0, 1000.0, math.inf),
-    section=None,
-    sleeper_spacing=0.6,
-    kz=40e6,
-    cz=50e3,
-    ky=15e6,
-    cy=50e3,
-    probe_frequency=200.0,
-    include_fe=False,
-    fe_n_bays=100,
-    plot_path=None,
+    radii=PAPER_RADII, section=None, track: TrackParams = DEFAULT_TRACK, probe_frequency=200.0,
+    include_fe=False, fe_n_bays=100, plot_path=None,
 ) -> CurvatureStudy:
     """How much do the paper's 1/R terms change the rail's resonances and receptance?
 
@@ -267,38 +245,28 @@ def curvature_study(
     < 1e-9), far below the paper's Fig. 5 / Sec. 4.2 differences (196, 190, 148, 82 Hz for R = 200,
     300, 400, 1000 m), which therefore cannot come from these terms.
 
-    Parameters: as ``periodic.receptance``; ``probe_frequency`` [Hz] where |U| is compared;
-    ``include_fe`` adds the FE rail (n_bays = ``fe_n_bays``); ``plot_path`` writes the Fig. 5 analogue.
+    Parameters: ``radii`` [m]; ``section`` (None: CHN60); ``track`` the support (its radius is replaced by
+    each of ``radii``); ``probe_frequency`` [Hz] where |U| is compared; ``include_fe`` adds the FE rail
+    (n_bays = ``fe_n_bays``); ``plot_path`` writes the Fig. 5 analogue.
     """
     section = _section(section)
-    d = float(sleeper_spacing)
+    d = float(track.sleeper_spacing)
+    kz, cz, ky, cy = track.kz, track.cz, track.ky, track.cy
     x_mid = d / 2.0
     notes = []
     fe_tracks = {}
     if include_fe:
-        try:
-            from track_models.discrete import DiscreteTrack
-        except ImportError as exc:  # pragma: no cover
-            notes.append(f"finite-element rail skipped: {exc}")
-            include_fe = False
-        else:
-            for R in {*radii, math.inf}:
-                fe_tracks[R] = DiscreteTrack(
-                    section=section,
-                    sleeper_spacing=d,
-                    n_bays=fe_n_bays,
-                    kz=kz,
-                    cz=cz,
-                    ky=ky,
-                    cy=cy,
-                    radius=R,
-                    max_frequency=max(2.0 * probe_frequency, 500.0),
-                )
+        for R in {*radii, math.inf}:
+            fe_tracks[R] = DiscreteTrack.from_track(
+                dataclasses.replace(track, radius=R), section=section, n_bays=fe_n_bays,
+                max_frequency=max(2.0 * probe_frequency, 500.0),
+            )
     rows = []
+    damping = dict(cz=cz, cy=cy, loss_factor=track.loss_factor)
     for direction in periodic.DIRECTIONS:
         common = dict(direction=direction, section=section, sleeper_spacing=d, kz=kz, ky=ky)
         straight_f0 = periodic.rail_on_pad_frequency(**common)
-        straight_u = periodic.receptance(probe_frequency, x_mid, cz=cz, cy=cy, **common)
+        straight_u = periodic.receptance(probe_frequency, x_mid, **damping, **common)
         fe_straight = None
         if include_fe:
             straight_track = fe_tracks[math.inf]
@@ -308,10 +276,8 @@ def curvature_study(
         for R in radii:
             f0 = periodic.rail_on_pad_frequency(radius=R, **common)
             f_pp = periodic.pinned_pinned_frequency(radius=R, **common)
-            u = periodic.receptance(probe_frequency, x_mid, cz=cz, cy=cy, radius=R, **common)
-            u17 = periodic.receptance(
-                probe_frequency, x_mid, cz=cz, cy=cy, radius=R, odd_term="eq17", **common
-            )
+            u = periodic.receptance(probe_frequency, x_mid, radius=R, **damping, **common)
+            u17 = periodic.receptance(probe_frequency, x_mid, radius=R, odd_term="eq17", **damping, **common)
             fe_change, fe_lowest = math.nan, math.nan
             if include_fe:
                 track = fe_tracks[R]
@@ -341,9 +307,7 @@ def curvature_study(
             )
     study = CurvatureStudy(tuple(rows), float(probe_frequency), tuple(notes))
     if plot_path is not None:
-        plot_radius_receptance(
-            plot_path, radii=radii, section=section, sleeper_spacing=d, kz=kz, cz=cz, ky=ky, cy=cy
-        )
+        plot_radius_receptance(plot_path, radii=radii, section=section, track=track)
     return study
 
 
@@ -398,7 +362,8 @@ class Table2Check:
 
 
 def fit_kz_to_natural_frequency(
-    target_frequency=190.0, sleeper_spacing=0.6, section=None, radius=PAPER_TABLE2_RADIUS, bracket=(1e6, 1e9)
+    target_frequency=190.0, sleeper_spacing=DEFAULT_TRACK.sleeper_spacing, section=None,
+    radius=PAPER_TABLE2_RADIUS, bracket=(1e6, 1e9),
 ) -> float:
     """Vertical fastener stiffness [N/m] whose rail-on-pad band edge equals ``target_frequency`` [Hz].
 
@@ -406,9 +371,7 @@ def fit_kz_to_natural_frequency(
     on ``bracket`` [N/m] finds the unique root.
     """
     section = _section(section)
-    target = float(target_frequency)
-    if not (target > 0 and math.isfinite(target)):
-        raise ValueError(f"target_frequency must be > 0 Hz, got {target_frequency!r}")
+    target = q.positive("target_frequency", target_frequency, "Hz")
 
     def residual(kz: float) -> float:
         return (
@@ -423,7 +386,8 @@ def fit_kz_to_natural_frequency(
 
 
 def table2_check(
-    section=None, radius=PAPER_TABLE2_RADIUS, speed=superharmonic.PAPER_TABLE2_SPEED, fit_spacing=0.6, cz=50e3
+    section=None, radius=PAPER_TABLE2_RADIUS, speed=superharmonic.PAPER_TABLE2_SPEED, fit_spacing=0.6,
+    cz=DEFAULT_TRACK.cz,
 ) -> Table2Check:
     """Fit k_z on one row of the paper's Table 2, predict the other rows' track natural frequency.
 
@@ -478,15 +442,10 @@ def table2_check(
 # plots
 # --------------------------------------------------------------------------------------------------
 def _plot_curves(low: dict, high: dict, path, title: str = "") -> Path:
-    """|U| and phase of named curves {name: (freqs, U)} in two frequency ranges, saved to path.
-
-    Uses matplotlib's object-oriented Figure (no pyplot state, no backend switch); the image is written
-    under a temporary name and renamed, so a failed write leaves no file with the final name.
-    """
+    """|U| and phase of named curves {name: (freqs, U)} in two frequency ranges, saved to path
+    (`track_models.plots.save_figure`: object-oriented Figure, written atomically)."""
     from matplotlib.figure import Figure
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     groups = [g for g in (low, high) if g]
     fig = Figure(figsize=(6 * len(groups), 6))
     axes = fig.subplots(2, len(groups), sharex="col", squeeze=False)
@@ -503,34 +462,21 @@ def _plot_curves(low: dict, high: dict, path, title: str = "") -> Path:
     if title:
         fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    tmp = path.with_name(path.name + ".partial" + path.suffix)
-    try:
-        fig.savefig(tmp, dpi=120)
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_radius_receptance(
-    path,
-    radii=(200.0, 300.0, 400.0, 1000.0, math.inf),
-    section=None,
-    sleeper_spacing=0.6,
-    kz=40e6,
-    cz=50e3,
-    ky=15e6,
-    cy=50e3,
-    freqs=None,
+    path, radii=PAPER_RADII, section=None, track: TrackParams = DEFAULT_TRACK, freqs=None
 ) -> Path:
     """Analogue of the paper's Fig. 5: |U| and phase of the mid-span receptance for the radii, vertical
     and lateral, by the periodic method.  The curves coincide to plotting accuracy (see
     ``curvature_study``); the paper's Fig. 5 differences are not reproduced by its own Eqs. (16)-(29).
 
     path : str or Path  Output image (PNG) [-].  freqs : array or None  Frequencies [Hz] (default
-    10-2000 Hz).  Other parameters as ``periodic.receptance``.
+    10-2000 Hz).  track : TrackParams  Support (its radius is replaced by each of ``radii`` [m]).
     """
     section = _section(section)
+    d = track.sleeper_spacing
     f = np.linspace(10.0, 2000.0, 1200) if freqs is None else np.asarray(freqs, dtype=float)
     panels = {}
     for direction in periodic.DIRECTIONS:
@@ -540,7 +486,8 @@ def plot_radius_receptance(
             curves[f"{direction} {label}"] = (
                 f,
                 periodic.receptance(
-                    f, sleeper_spacing / 2.0, direction, section, sleeper_spacing, kz, cz, ky, cy, radius=R
+                    f, d / 2.0, direction, section, d, track.kz, track.cz, track.ky, track.cy, radius=R,
+                    loss_factor=track.loss_factor,
                 ),
             )
         panels[direction] = curves
@@ -549,5 +496,5 @@ def plot_radius_receptance(
         panels["lateral"],
         path,
         title=f"Mid-span receptance of the {section.name} rail for the radii (periodic method, "
-        f"d_f = {sleeper_spacing} m); the curves coincide",
+        f"d_f = {d} m); the curves coincide",
     )

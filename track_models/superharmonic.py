@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import quantities as q
+
 __all__ = [
     "sleeper_passing_frequency",
     "harmonics",
@@ -36,23 +38,13 @@ __all__ = [
 PAPER_TABLE2_SPEED = 50.0 / 3.6
 
 
-def _positive(name: str, value, unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number [{unit}], got {value!r}") from exc
-    if not (v > 0 and math.isfinite(v)):
-        raise ValueError(f"{name} must be > 0 {unit} and finite, got {value!r}")
-    return v
-
-
 def sleeper_passing_frequency(speed, sleeper_spacing) -> float:
     """Sleeper-passing frequency f_p = v / d_f [Hz] (paper Sec. 4.2).
 
     speed : float  Vehicle speed v [m/s], > 0.
     sleeper_spacing : float  Fastener spacing d_f [m], > 0.
     """
-    return _positive("speed", speed, "m/s") / _positive("sleeper_spacing", sleeper_spacing, "m")
+    return q.positive("speed", speed, "m/s") / q.positive("sleeper_spacing", sleeper_spacing, "m")
 
 
 def harmonics(speed, sleeper_spacing, f_max) -> np.ndarray:
@@ -61,7 +53,7 @@ def harmonics(speed, sleeper_spacing, f_max) -> np.ndarray:
     speed : float  [m/s].  sleeper_spacing : float  [m].  f_max : float  Highest frequency [Hz], > 0.
     """
     f_p = sleeper_passing_frequency(speed, sleeper_spacing)
-    f_max = _positive("f_max", f_max, "Hz")
+    f_max = q.positive("f_max", f_max, "Hz")
     return f_p * np.arange(1, int(math.floor(f_max / f_p + 1e-12)) + 1)
 
 
@@ -69,12 +61,9 @@ def harmonics(speed, sleeper_spacing, f_max) -> np.ndarray:
 class HarmonicMatch:
     """The harmonic of the sleeper-passing frequency nearest to a natural frequency.
 
-    natural_frequency : float  Track natural frequency f_n [Hz].
-    sleeper_passing_frequency : float  f_p = v/d_f [Hz].
-    order : int  n = round(f_n / f_p), >= 1.
-    harmonic_frequency : float  n f_p [Hz].
-    mismatch : float  n f_p - f_n [Hz].
-    mismatch_percent : float  100 (n f_p - f_n) / f_n [%].
+    Fields: the track natural frequency f_n [Hz]; the sleeper-passing frequency f_p = v/d_f [Hz]; the
+    order n = round(f_n / f_p) >= 1; the harmonic frequency n f_p [Hz]; the mismatch n f_p - f_n [Hz]
+    and mismatch_percent = 100 (n f_p - f_n) / f_n [%].
     """
 
     natural_frequency: float
@@ -90,7 +79,7 @@ def nearest_harmonic(natural_frequency, speed, sleeper_spacing) -> HarmonicMatch
 
     natural_frequency : float  f_n [Hz], > 0.   speed : float  v [m/s].   sleeper_spacing : float  d_f [m].
     """
-    f_n = _positive("natural_frequency", natural_frequency, "Hz")
+    f_n = q.positive("natural_frequency", natural_frequency, "Hz")
     f_p = sleeper_passing_frequency(speed, sleeper_spacing)
     # Ties (f_n exactly half-way) go to the lower order so that the choice is deterministic.
     order = max(1, int(math.ceil(f_n / f_p - 0.5)))
@@ -153,7 +142,7 @@ def table(speed, sleeper_spacings, natural_frequencies, corrugation_frequencies=
                 f"spacing ({len(spacings)})"
             )
         for value in corrugations:
-            _positive("corrugation_frequencies", value, "Hz")
+            q.positive("corrugation_frequencies", value, "Hz")
     rows = []
     for d_f, f_n, f_c in zip(spacings, naturals, corrugations, strict=True):
         match = nearest_harmonic(f_n, speed, d_f)

@@ -48,8 +48,10 @@ from exudyn.utilities import RigidBodyInertia
 from numba import njit
 from scipy.optimize import brentq
 
+import quantities
+from contact.kernels import rotation_vector_matrix
 from track_models.alignment import Alignment
-from vehicle_models.params import VehicleParams
+from vehicle_models.params import STANDARD_GRAVITY, VehicleParams
 
 logger = logging.getLogger(__name__)
 
@@ -61,6 +63,8 @@ NODE_TYPE = exu.NodeType.RotationRotationVector
 #: standing for the creep forces that hold a rolling wheelset (a stiff-track modal reference).
 SUPPORT_VERTICAL_STIFFNESS = 1.0e9  # [N/m]
 SUPPORT_HORIZONTAL_STIFFNESS = 1.0e8  # [N/m]
+#: ``build_car`` lateral bump-stop options.
+BUMP_STOPS = ("symbolic", "python", "off")
 
 
 @dataclass(frozen=True)
@@ -147,19 +151,7 @@ def _wheelset_state_kernel(q, qt, reference, index, position, velocity, rotation
             position[n, k] = reference[n, k] + q[index[n, k]]
             velocity[n, k] = qt[index[n, k]]
             v[k] = reference[n, 3 + k] + q[index[n, 3 + k]]
-        angle = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-        if angle < 1e-8:
-            a = 1.0 - angle * angle / 6.0
-            b = 0.5 - angle * angle / 24.0
-        else:
-            a = math.sin(angle) / angle
-            b = (1.0 - math.cos(angle)) / (angle * angle)
-        kx, ky, kz = v[0], v[1], v[2]
-        skew = np.array([[0.0, -kz, ky], [kz, 0.0, -kx], [-ky, kx, 0.0]])
-        skew2 = skew @ skew
-        for i in range(3):
-            for j in range(3):
-                rotation[n, i, j] = (1.0 if i == j else 0.0) + a * skew[i, j] + b * skew2[i, j]
+        rotation_vector_matrix(v[0], v[1], v[2], rotation[n])  # Rodrigues, the kernels' one copy
         w_local = np.empty(3)
         for k in range(3):
             w_local[k] = qt[index[n, 3 + k]]
@@ -275,7 +267,7 @@ class CarModel:
         """The wheelset state in the track frame (projection onto the alignment unless given s).
 
         Numpy code for checks and logging (~0.2 ms with s given, ~0.6 ms with the projection);
-        the time loop has its own compiled kinematics (cosim.coupling).
+        the time loop has its own compiled kinematics (contact.kernels).
 
         state : WheelsetState or None  Defaults to ``self.state()``.
         arc_length : array (4,) or None  Arc lengths to use [m] (skips the projection).
@@ -448,7 +440,7 @@ def _bump_stop_user_function(mbs, clearance: float, stiffness: float, symbolic: 
 # builder
 # --------------------------------------------------------------------------------------------
 def build_car(mbs, params: VehicleParams, alignment: Alignment, s0: float, speed: float,
-              gravity: float = 9.81, static_penetration: float = 0.0, bump_stops: str = "symbolic"
+              gravity: float = STANDARD_GRAVITY, static_penetration: float = 0.0, bump_stops: str = "symbolic"
               ) -> CarModel:
     """Build the car in ``mbs`` on ``alignment`` with its LEADING WHEELSET at arc length s0.
 
@@ -472,18 +464,12 @@ def build_car(mbs, params: VehicleParams, alignment: Alignment, s0: float, speed
         raise ValueError(f"params must be VehicleParams, got {type(params).__name__}")
     if not isinstance(alignment, Alignment):
         raise ValueError(f"alignment must be a track_models Alignment, got {type(alignment).__name__}")
-    for name, value in (("s0", s0), ("speed", speed), ("gravity", gravity),
-                        ("static_penetration", static_penetration)):
-        if not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ValueError(f"{name} must be a finite number, got {value!r}")
-    if speed < 0.0:
-        raise ValueError(f"speed must be >= 0 m/s, got {speed!r}")
-    if gravity <= 0.0:
-        raise ValueError(f"gravity must be > 0 m/s^2, got {gravity!r}")
-    if bump_stops not in ("symbolic", "python", "off"):
-        raise ValueError(f"bump_stops must be 'symbolic', 'python' or 'off', got {bump_stops!r}")
-    if not 0.0 <= static_penetration < 0.01:
-        raise ValueError(f"static_penetration must be in [0, 0.01) m, got {static_penetration!r}")
+    quantities.finite("s0", s0, "m")
+    quantities.nonnegative("speed", speed, "m/s")
+    quantities.positive("gravity", gravity, "m/s^2")
+    quantities.number("static_penetration", static_penetration, "m", minimum=0.0, maximum=0.01,
+                      strict_maximum=True)
+    quantities.choice("bump_stops", bump_stops, BUMP_STOPS)
 
     p = params
     r0 = p.wheel_radius
@@ -605,13 +591,10 @@ def add_linear_support(mbs, car: CarModel, vertical_stiffness: float = SUPPORT_V
         static solve needs a small value (1e3 N m/rad changes nothing else); keep 0 otherwise.
     Returns the connector object numbers (8, wheelset 1 left, right, wheelset 2 ...).
     """
-    for name, value in (("vertical_stiffness", vertical_stiffness), ("lateral_stiffness", lateral_stiffness),
-                        ("longitudinal_stiffness", longitudinal_stiffness)):
-        if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0.0:
-            raise ValueError(f"{name} must be > 0 N/m, got {value!r}")
-    valid = isinstance(spin_stiffness, (int, float)) and math.isfinite(spin_stiffness)
-    if not valid or spin_stiffness < 0.0:
-        raise ValueError(f"spin_stiffness must be >= 0 N m/rad, got {spin_stiffness!r}")
+    quantities.positive("vertical_stiffness", vertical_stiffness, "N/m")
+    quantities.positive("lateral_stiffness", lateral_stiffness, "N/m")
+    quantities.positive("longitudinal_stiffness", longitudinal_stiffness, "N/m")
+    quantities.nonnegative("spin_stiffness", spin_stiffness, "N m/rad")
     ground = mbs.AddObject(eii.ObjectGround())
     b0 = car.params.contact_semi_spacing
     wheel_load = car.params.static_wheel_load(car.gravity)

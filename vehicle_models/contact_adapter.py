@@ -24,16 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosim.coupling import (
-    NODE_ROTATION_VECTOR,
-    NODE_RXYZ,
-    ContactModel,
-    WheelsetLayout,
-)
+from contact.kernels import NODE_ROTATION_VECTOR, NODE_RXYZ
+from contact.model import ContactModel, WheelsetLayout
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["ContactAdapter", "layout_from_handles", "node_kind"]
+__all__ = ["ContactAdapter", "StateViews", "layout_from_handles", "node_kind"]
 
 
 def node_kind(mbs, node: int) -> int:
@@ -62,7 +58,13 @@ def layout_from_handles(mbs, handles) -> WheelsetLayout:
 
 
 @dataclass
-class _Views:
+class StateViews:
+    """Numpy views of an Exudyn system's current ODE2 state (``ContactAdapter.views``).
+
+    q, qd : ndarray  Current coordinates and velocities, views on Exudyn's memory (not copies) [m, rad, ...].
+    qref : ndarray  Reference coordinates (a copy; they do not change during a run).
+    """
+
     q: np.ndarray
     qd: np.ndarray
     qref: np.ndarray
@@ -82,7 +84,7 @@ class ContactAdapter:
 
     Use: ``adapter = ContactAdapter(mbs, markers, factory, handles)`` before ``mbs.Assemble()``, then
     ``adapter.bind()`` after it; call ``adapter.refresh_views()`` and ``adapter.model.new_step()`` at
-    the start of every step (``cosim.run`` does this in its pre-step function).
+    the start of every step (``cosim.timeloop`` does this in its pre-step function).
     """
 
     def __init__(self, mbs, markers, model_factory, handles):
@@ -97,15 +99,17 @@ class ContactAdapter:
         self.handles = list(handles)
         self._factory = model_factory
         self.model: ContactModel | None = None
-        self._views: _Views | None = None
+        self._views: StateViews | None = None
         self.loads: list[tuple[int, int]] = []
         for i, marker in enumerate(markers):
-            force = mbs.AddLoad(eii.LoadForceVector(markerNumber=marker, bodyFixed=False,
-                                                    loadVectorUserFunction=self._force_function(i),
-                                                    visualization=eii.VLoadForceVector(show=False)))
-            torque = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=marker, bodyFixed=False,
-                                                      loadVectorUserFunction=self._torque_function(i),
-                                                      visualization=eii.VLoadTorqueVector(show=False)))
+            force = mbs.AddLoad(eii.LoadForceVector(
+                markerNumber=marker, bodyFixed=False,
+                loadVectorUserFunction=self._load_function(i, slice(0, 3)),
+                visualization=eii.VLoadForceVector(show=False)))
+            torque = mbs.AddLoad(eii.LoadTorqueVector(
+                markerNumber=marker, bodyFixed=False,
+                loadVectorUserFunction=self._load_function(i, slice(3, 6)),
+                visualization=eii.VLoadTorqueVector(show=False)))
             self.loads.append((int(force), int(torque)))
 
     # -- set-up after Assemble -------------------------------------------------------------------
@@ -116,7 +120,7 @@ class ContactAdapter:
         layout = layout_from_handles(self.mbs, self.handles)
         model = self._factory(layout)
         if not isinstance(model, ContactModel):
-            raise ValueError(f"model_factory must return a cosim.coupling.ContactModel, "
+            raise ValueError(f"model_factory must return a contact.model.ContactModel, "
                              f"got {type(model).__name__}")
         if model.layout.n_wheelsets != len(self.markers):
             raise ValueError("model_factory returned a model for a different number of wheelsets")
@@ -134,10 +138,19 @@ class ContactAdapter:
         views = self._views
         if views is None or views.q.shape != q.shape:
             qref = np.array(sd.GetODE2Coordinates(configuration=exu.ConfigurationType.Reference))
-            self._views = _Views(q, qd, qref)
+            self._views = StateViews(q, qd, qref)
         else:
             views.q = q
             views.qd = qd
+
+    @property
+    def views(self) -> StateViews | None:
+        """The views of the current state (q, qd, qref) the loads read (None before ``bind``).
+
+        ``refresh_views`` re-acquires them: read them after it (e.g. in the pre-step function) rather than
+        keeping them.
+        """
+        return self._views
 
     def evaluate_current(self, force: bool = False) -> None:
         """Evaluate the contact at the current state (for logging after a step; cached)."""
@@ -148,21 +161,15 @@ class ContactAdapter:
             self.model.evaluate_if_changed(v.q, v.qd, v.qref)
 
     # -- load user functions ---------------------------------------------------------------------
-    def _force_function(self, i: int):
-        def force(mbs, t, load_vector):
+    def _load_function(self, i: int, components: slice):
+        """Load user function of wheelset i: ``generalized[i, components]`` at the current iterate
+        (0:3 the force, 3:6 the torque)."""
+        def load(mbs, t, load_vector):
             v = self._views
             self.model.evaluate_if_changed(v.q, v.qd, v.qref)
-            return self.model.generalized[i, 0:3]
+            return self.model.generalized[i, components]
 
-        return force
-
-    def _torque_function(self, i: int):
-        def torque(mbs, t, load_vector):
-            v = self._views
-            self.model.evaluate_if_changed(v.q, v.qd, v.qref)
-            return self.model.generalized[i, 3:6]
-
-        return torque
+        return load
 
     def check_finite(self) -> bool:
         """True if the current state and the contact forces are finite."""

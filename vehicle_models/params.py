@@ -11,32 +11,15 @@ Heights are measured from the top of rail (the track plane) in the loaded, stati
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-STANDARD_GRAVITY = 9.81  # [m/s^2], the value used throughout the project (DESIGN default gravity)
+from quantities import nonnegative, positive
+from track_models.alignment import GRAVITY as STANDARD_GRAVITY  # [m/s^2]: the one declaration of g
 
 
 def _unit(unit: str, description: str) -> dict:
     return {"unit": unit, "description": description}
-
-
-def _check_finite(name: str, value: float) -> None:
-    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-
-
-def _check_positive(name: str, value: float, unit: str) -> None:
-    _check_finite(name, value)
-    if value <= 0.0:
-        raise ValueError(f"{name} must be > 0 {unit}, got {value!r}")
-
-
-def _check_non_negative(name: str, value: float, unit: str) -> None:
-    _check_finite(name, value)
-    if value < 0.0:
-        raise ValueError(f"{name} must be >= 0 {unit}, got {value!r}")
 
 
 def _triple(name: str, values: Iterable[float]) -> tuple[float, float, float]:
@@ -65,12 +48,12 @@ class BodyParams:
     cog_height: float = field(metadata=_unit("m", "centre-of-gravity height above top of rail"))
 
     def __post_init__(self) -> None:
-        _check_positive("mass", self.mass, "kg")
+        positive("mass", self.mass, "kg")
         inertia = _triple("inertia", self.inertia)
         for axis, value in zip(("Ixx", "Iyy", "Izz"), inertia, strict=True):
-            _check_positive(f"inertia {axis}", value, "kg m^2")
+            positive(f"inertia {axis}", value, "kg m^2")
         object.__setattr__(self, "inertia", inertia)
-        _check_positive("cog_height", self.cog_height, "m")
+        positive("cog_height", self.cog_height, "m")
 
 
 @dataclass(frozen=True)
@@ -91,11 +74,11 @@ class PrimarySuspensionParams:
         stiffness = _triple("primary stiffness", self.stiffness)
         damping = _triple("primary damping", self.damping)
         for axis, k, c in zip("xyz", stiffness, damping, strict=True):
-            _check_positive(f"primary stiffness k{axis}", k, "N/m")
-            _check_non_negative(f"primary damping c{axis}", c, "N s/m")
+            positive(f"primary stiffness k{axis}", k, "N/m")
+            nonnegative(f"primary damping c{axis}", c, "N s/m")
         object.__setattr__(self, "stiffness", stiffness)
         object.__setattr__(self, "damping", damping)
-        _check_positive("primary lateral_semi_spacing", self.lateral_semi_spacing, "m")
+        positive("primary lateral_semi_spacing", self.lateral_semi_spacing, "m")
 
 
 @dataclass(frozen=True)
@@ -134,7 +117,7 @@ class SecondarySuspensionParams:
     def __post_init__(self) -> None:
         stiffness = _triple("secondary stiffness", self.stiffness)
         for axis, k in zip("xyz", stiffness, strict=True):
-            _check_positive(f"secondary stiffness k{axis}", k, "N/m")
+            positive(f"secondary stiffness k{axis}", k, "N/m")
         object.__setattr__(self, "stiffness", stiffness)
         for name, unit in (
             ("lateral_damping", "N s/m"),
@@ -145,10 +128,10 @@ class SecondarySuspensionParams:
             ("bump_stop_clearance", "m"),
             ("bump_stop_stiffness", "N/m"),
         ):
-            _check_non_negative(f"secondary {name}", getattr(self, name), unit)
-        _check_positive("secondary lateral_semi_spacing", self.lateral_semi_spacing, "m")
-        _check_positive("secondary height", self.height, "m")
-        _check_positive("secondary yaw_damper_semi_spacing", self.yaw_damper_semi_spacing, "m")
+            nonnegative(f"secondary {name}", getattr(self, name), unit)
+        positive("secondary lateral_semi_spacing", self.lateral_semi_spacing, "m")
+        positive("secondary height", self.height, "m")
+        positive("secondary yaw_damper_semi_spacing", self.yaw_damper_semi_spacing, "m")
 
 
 @dataclass(frozen=True)
@@ -209,7 +192,7 @@ class VehicleParams:
     def __post_init__(self) -> None:
         for name in ("wheelbase", "bogie_centre_distance", "wheel_radius", "contact_semi_spacing",
                      "body_length"):
-            _check_positive(name, getattr(self, name), "m")
+            positive(name, getattr(self, name), "m")
         if self.bogie_centre_distance <= self.wheelbase:
             raise ValueError(
                 f"bogie_centre_distance must exceed the wheelbase ({self.wheelbase} m), "
@@ -253,7 +236,7 @@ class VehicleParams:
 
     def static_wheel_load(self, gravity: float = STANDARD_GRAVITY) -> float:
         """Static vertical wheel load Q0 = axle_load * g / 2 on level track [N]."""
-        _check_positive("gravity", gravity, "m/s^2")
+        positive("gravity", gravity, "m/s^2")
         return self.axle_load * gravity / 2.0
 
     @property

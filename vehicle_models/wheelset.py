@@ -17,7 +17,7 @@ restrain x relative to a frame moving at the (constant) speed, which the constan
 does not need; it is therefore not modelled.
 
 This module builds Exudyn items only; the wheel-rail forces are attached by
-``vehicle_models.contact_adapter`` from the pure-numpy contact kinematics in ``cosim.coupling``.
+``vehicle_models.contact_adapter`` from the pure-numpy contact kinematics in ``contact.model``.
 """
 from __future__ import annotations
 
@@ -25,6 +25,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from quantities import finite, nonnegative, positive
+from vehicle_models.params import STANDARD_GRAVITY
 
 __all__ = [
     "WheelsetParams",
@@ -41,18 +44,6 @@ __all__ = [
 AXLE_LOCAL = (0.0, 0.0, 1.0)
 #: Tait-Bryan (Rxyz) reference angles of a wheelset standing on a straight track along +x.
 REFERENCE_ROTATION_ANGLES = (-0.5 * math.pi, 0.0, 0.0)
-
-
-def _positive(name: str, value: float, unit: str) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or value <= 0:
-        raise ValueError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
-
-
-def _non_negative(name: str, value: float, unit: str) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or value < 0:
-        raise ValueError(f"{name} must be a finite number >= 0 {unit}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -87,12 +78,16 @@ class WheelsetParams:
     axle_load: float = 0.0
 
     def __post_init__(self) -> None:
-        for name, unit in (("mass", "kg"), ("roll_inertia", "kg m^2"), ("spin_inertia", "kg m^2"),
-                           ("yaw_inertia", "kg m^2"), ("wheel_radius", "m")):
-            _positive(name, getattr(self, name), unit)
-        for name, unit in (("lateral_stiffness", "N/m"), ("lateral_damping", "N s/m"),
-                           ("yaw_stiffness", "N m/rad"), ("yaw_damping", "N m s/rad"), ("axle_load", "N")):
-            _non_negative(name, getattr(self, name), unit)
+        positive("mass", self.mass, "kg")
+        positive("roll_inertia", self.roll_inertia, "kg m^2")
+        positive("spin_inertia", self.spin_inertia, "kg m^2")
+        positive("yaw_inertia", self.yaw_inertia, "kg m^2")
+        positive("wheel_radius", self.wheel_radius, "m")
+        nonnegative("lateral_stiffness", self.lateral_stiffness, "N/m")
+        nonnegative("lateral_damping", self.lateral_damping, "N s/m")
+        nonnegative("yaw_stiffness", self.yaw_stiffness, "N m/rad")
+        nonnegative("yaw_damping", self.yaw_damping, "N m s/rad")
+        nonnegative("axle_load", self.axle_load, "N")
 
     @classmethod
     def from_vehicle(cls, vehicle, **overrides) -> WheelsetParams:
@@ -126,7 +121,7 @@ class WheelsetHandle:
         axle = np.asarray(self.axle_local, dtype=float)
         if axle.shape != (3,) or not np.all(np.isfinite(axle)) or abs(np.linalg.norm(axle) - 1.0) > 1e-9:
             raise ValueError(f"axle_local must be a unit 3-vector, got {self.axle_local!r}")
-        _positive("wheel_radius", self.wheel_radius, "m")
+        positive("wheel_radius", self.wheel_radius, "m")
 
 
 @dataclass(frozen=True)
@@ -167,7 +162,7 @@ def rxyz_angular_velocity_matrix(angles) -> np.ndarray:
 
 def build_wheelset(mbs, params: WheelsetParams, speed: float, lateral_offset: float = 0.0,
                    yaw: float = 0.0, vertical_offset: float = 0.0, x0: float = 0.0,
-                   gravity: float = 9.81, name: str = "wheelset",
+                   gravity: float = STANDARD_GRAVITY, name: str = "wheelset",
                    lateral_velocity: float = 0.0) -> WheelsetModel:
     """Add a single wheelset rolling along +x on straight track to an Exudyn system.
 
@@ -193,13 +188,13 @@ def build_wheelset(mbs, params: WheelsetParams, speed: float, lateral_offset: fl
     """
     import exudyn.itemInterface as eii
 
-    _positive("speed", speed, "m/s")
-    _non_negative("gravity", gravity, "m/s^2")
-    for label, value in (("lateral_offset", lateral_offset), ("yaw", yaw),
-                         ("vertical_offset", vertical_offset), ("x0", x0),
-                         ("lateral_velocity", lateral_velocity)):
-        if not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ValueError(f"{label} must be a finite number, got {value!r}")
+    positive("speed", speed, "m/s")
+    nonnegative("gravity", gravity, "m/s^2")
+    finite("lateral_offset", lateral_offset, "m")
+    finite("yaw", yaw, "rad")
+    finite("vertical_offset", vertical_offset, "m")
+    finite("x0", x0, "m")
+    finite("lateral_velocity", lateral_velocity, "m/s")
     r0 = params.wheel_radius
     # Rxyz angles: a0 = -pi/2 (axle -> global y), a1 = -yaw (the intermediate y axis is global -z).
     angles = np.array(REFERENCE_ROTATION_ANGLES, dtype=float)

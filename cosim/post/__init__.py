@@ -8,15 +8,24 @@ Public functions (DESIGN Sec. 5):
     superharmonic(speed, sleeper_spacings, natural_frequencies, ...) -> SuperharmonicTable (Table 2)
     post_run(run_h5, out_dir) -> dict   (summary.json, figures/*.png, table_*.csv)
 
-The submodules `growth`, `wear` and `superharmonic` share their names with these functions; import
-from the submodules with ``from cosim.post.growth import ...`` (the attribute ``cosim.post.growth`` is
-the function).  Multi-pass evolution: `cosim.post.multipass.multipass`; figures: `cosim.post.figures`.
+The rooms behind them (no module shares a name with a function it exports):
+
+    gc_equations        the G_c equations (Eqs. 4-15, 33) as pure functions of arrays, their readings
+    gc_runs             G_c of a run log (`growth`), the run's receptances, the Fig. 3 sweeps
+    wear_depth          wear depth from the logged friction power (`wear`), the wear constants
+    sides               inner/outer rail of a curve as the logged side left/right
+    spectra             one-third-octave spectra (`spectrum`), corrugation grade
+    superharmonic_table Table 2 (`superharmonic`) as CSV and Markdown
+    evolution           the multi-pass loop (`multipass`, Eq. 35)
+    multipass_file      multipass.h5: layout, writer, reader (`read_multipass`)
+    report              `post_run`, `sensitivity_study`, `post_multipass`
+    figures             the PNG figures
 """
 
-from cosim.post.growth import growth
+from cosim.post.gc_runs import growth
 from cosim.post.report import post_run
 from cosim.post.spectra import spectrum
-from cosim.post.superharmonic import superharmonic
-from cosim.post.wear import wear
+from cosim.post.superharmonic_table import superharmonic
+from cosim.post.wear_depth import wear
 
 __all__ = ["growth", "wear", "spectrum", "superharmonic", "post_run"]

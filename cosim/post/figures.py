@@ -16,12 +16,24 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after selecting the backend)
 import numpy as np  # noqa: E402
 
-from cosim.post.growth import GROWTH_THRESHOLD, GrowthResult, SensitivityResult  # noqa: E402
+from cosim.post.gc_equations import GROWTH_THRESHOLD, GrowthResult  # noqa: E402
+from cosim.post.gc_runs import SensitivityResult  # noqa: E402
 from cosim.post.spectra import ThirdOctaveSpectrum  # noqa: E402
 
 __all__ = ["plot_growth", "plot_sensitivity", "plot_wear", "plot_corrugation_grade"]
 
 _DPI = 120
+
+
+def _label(ax, xlabel: str, ylabel: str, title: str | None = None, legend: bool = True) -> None:
+    """Axis labels, an optional title, the legend (fontsize 8) and a light grid."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title is not None:
+        ax.set_title(title)
+    if legend:
+        ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
 
 
 def _save(fig, path) -> Path:
@@ -56,11 +68,7 @@ def plot_growth(
     peak = max((float(np.nanmax(np.abs(r.growth))) for r in results), default=0.0)
     if np.isfinite(peak) and peak > 0.0:
         ax.set_yscale("symlog", linthresh=max(peak * 1e-3, 1e-15))
-    ax.set_xlabel("frequency f [Hz]")
-    ax.set_ylabel("G_c [per vehicle] (symmetric log)")
-    ax.set_title(title)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+    _label(ax, "frequency f [Hz]", "G_c [per vehicle] (symmetric log)", title)
     return _save(fig, path)
 
 
@@ -127,10 +135,7 @@ def plot_wear(
     shift = 20.0 * np.log10(vehicles)
     for label, w in wear.items():
         top.plot(w.x, w.depth * vehicles * 1e6, lw=0.6, label=label)
-    top.set_xlabel("s along the track [m]")
-    top.set_ylabel(f"wear depth after {vehicles} vehicle(s) [um]")
-    top.legend(fontsize=8)
-    top.grid(alpha=0.3)
+    _label(top, "s along the track [m]", f"wear depth after {vehicles} vehicle(s) [um]")
     for label, spec in spectra.items():
         bottom.semilogx(spec.centre_wavelength * 1e3, spec.level + shift, "o-", ms=3, label=label)
     _wavelength_axis(bottom, speed)
@@ -148,11 +153,7 @@ def plot_corrugation_grade(
     fig, ax = plt.subplots(figsize=(7, 4))
     for label, cg in grades.items():
         ax.plot(np.asarray(cumulative_vehicles), cg, "o-", ms=3, label=label)
-    ax.set_xlabel("cumulative vehicles passed [-]")
-    ax.set_ylabel("CG [dB re 1 um]")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _label(ax, "cumulative vehicles passed [-]", "CG [dB re 1 um]", title)
     return _save(fig, path)
 
 
@@ -174,10 +175,7 @@ def plot_multipass_profile(
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 7.5), gridspec_kw={"hspace": 0.55})
     for label, z in profiles.items():
         top.plot(s, np.asarray(z) * 1e6, lw=0.6, label=label)
-    top.set_xlabel("s along the track [m]")
-    top.set_ylabel(f"z_r after {vehicles:,} vehicles [um]")
-    top.legend(fontsize=8)
-    top.grid(alpha=0.3)
+    _label(top, "s along the track [m]", f"z_r after {vehicles:,} vehicles [um]")
     for label, level in levels.items():
         bottom.semilogx(np.asarray(centre_wavelength) * 1e3, level, "o-", ms=3, label=label)
     _wavelength_axis(bottom, speed)

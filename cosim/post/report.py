@@ -2,7 +2,7 @@
 
 `post_run(run_h5, out_dir)` computes, from the logged contact histories only (no re-simulation):
 
-* wear per vehicle along both rails (Eq. 34 as read in `cosim.post.wear`) and its one-third-octave
+* wear per vehicle along both rails (Eq. 34 as read in `cosim.post.wear_depth`) and its one-third-octave
   spectrum over the circular-curve body (whole covered stretch if the run does not reach it);
 * G_c(f) on 10-1000 Hz of the inner-rail leading wheel (general form Eqs. 4-13 and the paper's
   Eq. 15 with the same contact and receptances), primary frequency and wavelength (Eq. 36);
@@ -27,23 +27,30 @@ figures/corrugation_grade.png and table_corrugation_grade.csv.
 
 from __future__ import annotations
 
-import csv
-import json
 import logging
 import math
 from pathlib import Path
 
 import numpy as np
 
-from cosim.post.growth import DEFAULT_FREQUENCIES, track_receptances
-from cosim.post.growth import growth as growth_function
+import quantities as q
+from cosim.files import GROWTH_COLUMNS, GROWTH_TABLE, write_csv, write_summary
+from cosim.post.gc_equations import DEFAULT_FREQUENCIES
+from cosim.post.gc_runs import growth as growth_function
+from cosim.post.gc_runs import track_receptances
+from cosim.post.sides import rail_side
 from cosim.post.spectra import spectrum
-from cosim.post.superharmonic import superharmonic as superharmonic_table
-from cosim.post.wear import rail_side, wear
+from cosim.post.superharmonic_table import superharmonic as superharmonic_table
+from cosim.post.wear_depth import wear
+from track_models.params import DEFAULT_TRACK
 
-__all__ = ["post_run", "sensitivity_study", "post_multipass"]
+__all__ = ["post_run", "sensitivity_study", "post_multipass", "FIG3_STIFFNESSES"]
 
 logger = logging.getLogger(__name__)
+
+#: Fastener stiffnesses k_z of the paper's Fig. 3 sweep: 20-80 MN/m, i.e. 0.5-2 times the base case
+#: `DEFAULT_TRACK.kz` [N/m].
+FIG3_STIFFNESSES = tuple(f * DEFAULT_TRACK.kz for f in (0.5, 1.0, 1.5, 2.0))
 
 
 def _json_safe(value):
@@ -61,14 +68,6 @@ def _json_safe(value):
     if isinstance(value, np.bool_):
         return bool(value)
     return value
-
-
-def _write_csv(path: Path, header, rows) -> Path:
-    with open(path, "w", newline="") as handle:
-        writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(header)
-        writer.writerows(rows)
-    return path
 
 
 def _curve_body(scenario) -> tuple[float, float]:
@@ -130,8 +129,7 @@ def post_run(
     """
     from cosim.log import open_run
 
-    if isinstance(wear_table_stride, bool) or not isinstance(wear_table_stride, int) or wear_table_stride < 1:
-        raise ValueError(f"wear_table_stride must be an integer >= 1, got {wear_table_stride!r}")
+    q.integer("wear_table_stride", wear_table_stride, minimum=1)
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     with open_run(run_h5) as run:
@@ -169,7 +167,7 @@ def post_run(
             "spectrum_peak_level_db": peak_level,
             "spectrum_peak_frequency_hz": speed / peak_wavelength,
         }
-        _write_csv(
+        write_csv(
             out / f"table_wear_{side}.csv",
             ("s_m", "depth_per_vehicle_m"),
             (
@@ -190,7 +188,7 @@ def post_run(
                     r["n_bins"],
                 )
             )
-    _write_csv(
+    write_csv(
         out / "table_wear_spectrum.csv",
         (
             "side",
@@ -221,9 +219,9 @@ def post_run(
         contact = g_general.parameters["contact"]
         # the same contact and receptances through the paper's published coefficients
         g_eq15 = growth_function(contact, receptances, frequencies=f, form="eq15", speed=speed)
-        _write_csv(
-            out / "table_growth.csv",
-            ("frequency_hz", "g_c_general", "g_c_eq15"),
+        write_csv(
+            out / GROWTH_TABLE,
+            GROWTH_COLUMNS,
             (
                 (f"{f:g}", f"{a:.6e}", f"{b:.6e}")
                 for f, a, b in zip(g_general.frequency, g_general.growth, g_eq15.growth, strict=True)
@@ -276,7 +274,7 @@ def post_run(
             speed=speed,
         )
     summary = _json_safe(summary)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_summary(out / "summary.json", summary)
     return summary
 
 
@@ -286,7 +284,7 @@ def sensitivity_study(
     track=None,
     *,
     radii=(200.0, 300.0, 400.0, 1000.0),
-    stiffnesses=(20e6, 40e6, 60e6, 80e6),
+    stiffnesses=FIG3_STIFFNESSES,
     spacings=(0.5, 0.6, 0.7, 0.8),
     form: str = "eq15",
     modal_order: int = 0,
@@ -301,14 +299,14 @@ def sensitivity_study(
     track : HarmonicTrackParams, optional  Base track (default CHN60 from its section, R = 300 m,
         d_f = 0.6 m, k_z = 40 MN/m, smeared supports).
     radii, stiffnesses, spacings : sequences  Swept values [m], [N/m], [m] (the paper's Fig. 3 ranges).
-    form, modal_order, frequencies : see `cosim.post.growth.growth_frequency_form`.
+    form, modal_order, frequencies : see `cosim.post.gc_equations.growth_frequency_form`.
 
     Returns
     -------
     dict  {parameter: [rows of value, primary frequency, max G_c]}.
     """
     from cosim.post.figures import plot_sensitivity
-    from cosim.post.growth import sensitivity
+    from cosim.post.gc_runs import sensitivity
 
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
@@ -324,7 +322,7 @@ def sensitivity_study(
         for r in results
         for v, fp, gm in zip(r.values, r.primary_frequency, r.max_growth, strict=True)
     ]
-    _write_csv(
+    write_csv(
         out / "table_sensitivity.csv", ("parameter", "value_si", "primary_frequency_hz", "max_g_c"), rows
     )
     return _json_safe({r.parameter: r.as_rows() for r in results})
@@ -336,7 +334,7 @@ def post_multipass(result, out_dir, wavelength: float | None = None, speed: floa
 
     Parameters
     ----------
-    result : cosim.post.multipass.MultipassResult
+    result : cosim.post.multipass_file.MultipassResult
     out_dir : path  Output folder.
     wavelength : float, optional  Wavelength of the CG band [m]; default the band with the highest
         final level on either rail (the primary corrugation wavelength).
@@ -361,10 +359,8 @@ def post_multipass(result, out_dir, wavelength: float | None = None, speed: floa
     lines = {f"{side}, {wavelength * 1e3:.3g} mm band (highest)": cg for side, cg in grades.items()}
     reference = None
     if speed is not None:
-        if not (math.isfinite(speed) and speed > 0 and math.isfinite(reference_frequency)
-                and reference_frequency > 0):
-            raise ValueError(f"speed and reference_frequency must be > 0, got {speed!r} m/s and "
-                             f"{reference_frequency!r} Hz")
+        q.positive("speed", speed, "m/s")
+        q.positive("reference_frequency", reference_frequency, "Hz")
         ref_wavelength = speed / reference_frequency
         reference = {side: result.corrugation_grade(ref_wavelength, side) for side in ("left", "right")}
         for side, cg in reference.items():
@@ -383,7 +379,7 @@ def post_multipass(result, out_dir, wavelength: float | None = None, speed: floa
         columns += [reference["left"], reference["right"]]
     header.append("simulated")
     columns.append(result.simulated.astype(int))
-    _write_csv(out / "table_corrugation_grade.csv", tuple(header), zip(*columns, strict=True))
+    write_csv(out / "table_corrugation_grade.csv", tuple(header), zip(*columns, strict=True))
     summary = {
         "wavelength_m": wavelength,
         "cumulative_vehicles": result.cumulative_vehicles,

@@ -36,6 +36,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import quantities as q
+
 __all__ = [
     "REFERENCE_ROUGHNESS",
     "NOMINAL_WAVELENGTHS_MM",
@@ -124,7 +126,7 @@ def band_of_wavelength(wavelength: float) -> int:
     A wavelength exactly on an edge belongs to the band whose long edge it is (bands are half-open
     in wavenumber, [1/lambda_long, 1/lambda_short), the same rule as `spectrum`).
     """
-    wavelength = _positive_finite(wavelength, "wavelength", "m")
+    wavelength = q.positive("wavelength", float(wavelength), "m")
     # lambda_i = 10^((33 - i)/10) mm  ->  i = 33 - 10 log10(lambda / 1 mm); edges at half-integers.
     i = int(math.floor(33.0 - 10.0 * math.log10(wavelength / 1e-3) + 0.5))
     if not 0 <= i < len(BAND_INDICES):
@@ -201,13 +203,6 @@ class ThirdOctaveSpectrum:
                 row["frequency_hz"] = float(speed / self.centre_wavelength[k])
             rows.append(row)
         return rows
-
-
-def _positive_finite(value: float, name: str, unit: str) -> float:
-    value = float(value)
-    if not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
-    return value
 
 
 def _uniform_spacing(x: np.ndarray, name: str = "x") -> float:
@@ -291,8 +286,7 @@ def spectrum(x: np.ndarray, z: np.ndarray, bands=None, window: str = "hann") -> 
     if not np.all(np.isfinite(z)):
         bad = int(np.flatnonzero(~np.isfinite(z))[0])
         raise ValueError(f"z must be finite [m]; z[{bad}] = {z[bad]!r} at x = {x[bad]!r} m")
-    if window not in ("hann", "rectangular"):
-        raise ValueError(f"window must be 'hann' or 'rectangular', got {window!r}")
+    q.choice("window", window, ("hann", "rectangular"))
     n = z.size
     record_length = n * dx
     chosen = _select_bands(bands, dx, record_length)
@@ -362,24 +356,21 @@ def corrugation_grade(
     return band_level(x, z, frequency_to_wavelength(frequency, speed), window=window)
 
 
+def _speed_over(values, speed: float, name: str, unit: str):
+    """speed / values for positive scalar or array values: Eq. (36) in either direction."""
+    speed = q.positive("speed", float(speed), "m/s")
+    out = speed / q.array(name, values, unit, minimum=0.0, strict_minimum=True)
+    return float(out) if out.ndim == 0 else out
+
+
 def wavelength_to_frequency(wavelength, speed: float):
     """Passing frequency f = v / lambda [Hz] of wavelength(s) [m] at `speed` [m/s] (Eq. 36)."""
-    speed = _positive_finite(speed, "speed", "m/s")
-    wavelength = np.asarray(wavelength, dtype=float)
-    if np.any(~np.isfinite(wavelength)) or np.any(wavelength <= 0):
-        raise ValueError(f"wavelength must be finite and > 0 m, got {wavelength!r}")
-    out = speed / wavelength
-    return float(out) if out.ndim == 0 else out
+    return _speed_over(wavelength, speed, "wavelength", "m")
 
 
 def frequency_to_wavelength(frequency, speed: float):
     """Wavelength lambda = v / f [m] of passing frequency(ies) [Hz] at `speed` [m/s] (Eq. 36)."""
-    speed = _positive_finite(speed, "speed", "m/s")
-    frequency = np.asarray(frequency, dtype=float)
-    if np.any(~np.isfinite(frequency)) or np.any(frequency <= 0):
-        raise ValueError(f"frequency must be finite and > 0 Hz, got {frequency!r}")
-    out = speed / frequency
-    return float(out) if out.ndim == 0 else out
+    return _speed_over(frequency, speed, "frequency", "Hz")
 
 
 def level_to_rms(level_db):

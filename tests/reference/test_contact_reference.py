@@ -153,9 +153,9 @@ def test_fastsim_small_creepage_equals_kalker_linear_theory(a_over_b, flexibilit
     a, b, c11, c22, c23, _, sat = _case(a_over_b)
     s = 1e-4 * sat
     c = math.sqrt(a * b)
-    rx = fs.fastsim(a, b, N, MU, G, NU, s, 0.0, 0.0, flexibility=flexibility)
-    ry = fs.fastsim(a, b, N, MU, G, NU, 0.0, s, 0.0, flexibility=flexibility)
-    rp = fs.fastsim(a, b, N, MU, G, NU, 0.0, 0.0, s / c, flexibility=flexibility)
+    rx = fs.creep_forces(a, b, N, MU, G, NU, s, 0.0, 0.0, flexibility=flexibility)
+    ry = fs.creep_forces(a, b, N, MU, G, NU, 0.0, s, 0.0, flexibility=flexibility)
+    rp = fs.creep_forces(a, b, N, MU, G, NU, 0.0, 0.0, s / c, flexibility=flexibility)
     assert rx.fx == pytest.approx(-G * c**2 * c11 * s, rel=1e-6)
     assert ry.fy == pytest.approx(-G * c**2 * c22 * s, rel=1e-6)
     assert rp.fy == pytest.approx(-G * c**3 * c23 * s / c, rel=1e-6)
@@ -173,7 +173,7 @@ def test_fastsim_weighted_flexibility_follows_kalkers_weighting(a_over_b):
     l1 = 1.0 / c11
     l2 = 1.0 / c22  # common factors cancel in the ratios
     lw = (l1 + l2) / math.sqrt(2.0)
-    r = fs.fastsim(a, b, N, MU, G, NU, s, s, 0.0, flexibility="weighted")
+    r = fs.creep_forces(a, b, N, MU, G, NU, s, s, 0.0, flexibility="weighted")
     assert r.fx == pytest.approx(-G * c**2 * c11 * s * l1 / lw, rel=1e-6)
     assert r.fy == pytest.approx(-G * c**2 * c22 * s * l2 / lw, rel=1e-6)
 
@@ -189,7 +189,7 @@ def test_fastsim_spin_moment_equals_simplified_theory_closed_form(a_over_b):
     s = 1e-4 * sat
     l2 = 8 * a / (3 * c22 * G)
     l3 = math.pi * a * math.sqrt(a / b) / (4 * c23 * G)
-    r_eta = fs.fastsim(a, b, N, MU, G, NU, 0.0, s, 0.0, flexibility="original", nx=20, ny=20)
-    r_phi = fs.fastsim(a, b, N, MU, G, NU, 0.0, 0.0, s / C, flexibility="original", nx=20, ny=20)
+    r_eta = fs.creep_forces(a, b, N, MU, G, NU, 0.0, s, 0.0, flexibility="original", nx=20, ny=20)
+    r_phi = fs.creep_forces(a, b, N, MU, G, NU, 0.0, 0.0, s / C, flexibility="original", nx=20, ny=20)
     assert r_eta.mz == pytest.approx(s / l2 * math.pi * a**3 * b / 4, rel=1e-2)
     assert r_phi.mz == pytest.approx(-(s / C) / l3 * 8 * a**2 * b**3 / 15, rel=1e-2)

@@ -3,7 +3,7 @@
 What is checked, with its source:
 * Eq. (36) and Secs. 5-6: lambda = v / f for the paper's frequency/wavelength pairs;
 * Eq. (15)'s published coefficients against Eq. (14) computed from contact parameters, with the
-  wear-coefficient reading k = 2.103e-13 m^3/J and K0 = k/4 (cosim.post.growth, reading 7): which
+  wear-coefficient reading k = 2.103e-13 m^3/J and K0 = k/4 (cosim.post.gc_equations, reading 7): which
   coefficients are reproducible, and for which parameters;
 * the general form (Eqs. 4-13) against Eq. (15) at the magnitudes the paper states;
 * Eq. (10)'s claim that (3/2) G^{-3/2} d^{1/2} U_z ~ 1e4 (it is ~1-12 for CHN60 on 40 MN/m pads);
@@ -19,20 +19,18 @@ import numpy as np
 import pytest
 
 from contact import kalker
-from cosim.log import synthetic_run
-from cosim.post.growth import (
+from cosim.post.gc_equations import (
     DEFAULT_FREQUENCIES,
     PAPER_EQ15,
-    RAIL_DENSITY,
-    WEAR_COEFFICIENT,
     ContactParams,
     growth_general,
     growth_numerical,
     k_factors,
 )
 from cosim.post.spectra import frequency_to_wavelength
-from cosim.post.wear import wear
+from cosim.post.wear_depth import RAIL_DENSITY, WEAR_COEFFICIENT, wear
 from cosim.scenario import Scenario
+from tests.helpers import synthetic_run
 from track_models import periodic
 
 KMH = 1 / 3.6
@@ -107,7 +105,7 @@ def track_receptances():
 
 def implied_contact(**overrides) -> ContactParams:
     """The contact of Eq. (15): (mu, T) from Q_N, C22 from Q_A at M_s = 8e10 Pa, r_i from Q_Y; a 70 kN
-    wheel load on a 6 x 4 mm ellipse with d = 85 um (Hertz, cosim.log.synthetic_run's closed form)."""
+    wheel load on a 6 x 4 mm ellipse with d = 85 um (Hertz, tests.helpers.synthetic_run's closed form)."""
     r = math.sqrt(WEAR_COEFFICIENT / 4 * (2 / 3) * MU * MS_C22 * (1 - T) ** 2 / -PRINTED_K0QZQY)
     values = dict(
         normal_force=70e3,
@@ -150,7 +148,7 @@ def test_eq10_term_is_order_one_not_1e4(track_receptances):
 def test_wear_per_vehicle_magnitude_matches_the_paper(tmp_path):
     # Sec. 5 (Fig. 8a): 0.117 mm after 10,000 vehicles at R = 200 m and 0.00632 mm at R = 1000 m, i.e.
     # 11.7 and 0.63 nm per vehicle.  A 70 kN tread contact at 2e-3 lateral / -1e-3 longitudinal creepage
-    # (cosim.log.synthetic_run: P = 0.5 kW per wheel) wears 3.9 nm per vehicle with k = 2.103e-13 m^3/J:
+    # (tests.helpers.synthetic_run: P = 0.5 kW per wheel) wears 3.9 nm per vehicle with k = 2.103e-13 m^3/J:
     # inside the paper's range.  (k = 2.103e+13 as printed would give 1e26 times more.)
     path = synthetic_run(tmp_path / "run.h5", n_steps=20000, scenario=Scenario(name="magnitude"))
     depth = float(np.mean(wear(path, rail="inner").depth))

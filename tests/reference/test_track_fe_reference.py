@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from track_models import DiscreteTrack
-from track_models.discrete import on_pad_frequency, pinned_pinned_frequency, winkler_point_stiffness
+from track_models.modal import ModalRail
 from track_models.sections import CHN60
 
 EI_V = CHN60.bending_stiffness_vertical  # 2.059e11 * 3.217e-5 = 6.624e6 N m^2
@@ -34,6 +34,55 @@ def light_track():
 @pytest.fixture(scope="module")
 def paper_track():
     return DiscreteTrack()
+
+
+# --------------------------------------------------------------------------------------------------
+# closed forms the FE is checked against
+# --------------------------------------------------------------------------------------------------
+def winkler_point_stiffness(bending_stiffness: float, foundation_modulus: float) -> float:
+    """Static point stiffness of an infinite Euler-Bernoulli beam on a Winkler foundation.
+
+    K = 8 EI beta^3 = 2 k / beta with beta = (k / (4 EI))^(1/4) (Hetenyi, Beams on Elastic Foundation,
+    1946, Sec. 2: deflection under a point load P is w(0) = P beta / (2 k)).
+
+    Parameters
+    ----------
+    bending_stiffness : float  EI [N m^2].
+    foundation_modulus : float  k = k_z / d_f, support stiffness per length [N/m^2].
+
+    Returns
+    -------
+    float  Point stiffness [N/m].
+    """
+    beta = (foundation_modulus / (4.0 * bending_stiffness)) ** 0.25
+    return 8.0 * bending_stiffness * beta**3
+
+
+def pinned_pinned_frequency(bending_stiffness: float, mass_per_length: float, span: float) -> float:
+    """First bending frequency of a span pinned at both ends, f = (pi / (2 d^2)) sqrt(EI / m) [Hz].
+
+    It is w / (2 pi) with w = (pi / d)^2 sqrt(EI / m) (Euler-Bernoulli). On a periodically supported
+    rail the mode sin(pi x / d) has nodes at every support, so it is exact for any support stiffness.
+
+    Parameters
+    ----------
+    bending_stiffness : float  EI [N m^2].
+    mass_per_length : float  m [kg/m].
+    span : float  Support spacing d [m].
+    """
+    return math.pi / (2.0 * span**2) * math.sqrt(bending_stiffness / mass_per_length)
+
+
+def on_pad_frequency(support_stiffness: float, sleeper_spacing: float, mass_per_length: float) -> float:
+    """Rail-on-pad (cut-on) frequency f = sqrt(k / (d_f m)) / (2 pi) [Hz] of a rail on a rigid base.
+
+    Parameters
+    ----------
+    support_stiffness : float  Fastener stiffness k [N/m].
+    sleeper_spacing : float  d_f [m].
+    mass_per_length : float  m [kg/m].
+    """
+    return math.sqrt(support_stiffness / (sleeper_spacing * mass_per_length)) / (2.0 * math.pi)
 
 
 def _vertical_frequencies(track: DiscreteTrack, f_max: float) -> np.ndarray:
@@ -212,8 +261,8 @@ def modal_errors(paper_track):
     """Relative receptance errors of the modal models (modes to 2.5 kHz) against the FE, 10-2000 Hz."""
     freqs = np.linspace(10.0, 2000.0, 100)
     models = {
-        "full": paper_track.modal_model(2500.0, static_correction=True, damping="full"),
-        "diagonal": paper_track.modal_model(2500.0, static_correction=True, damping="diagonal"),
+        "full": ModalRail.from_track(paper_track, 2500.0, static_correction=True, damping="full"),
+        "diagonal": ModalRail.from_track(paper_track, 2500.0, static_correction=True, damping="diagonal"),
     }
     errors = {}
     for x_name, x in (("mid", paper_track.midspan_position()), ("sleeper", paper_track.sleeper_position())):
@@ -276,14 +325,14 @@ def _fe_newmark_moving_load(track, x0, force, speed, dt, n_steps):
     started from static equilibrium; returns the rail deflection under the load at each step."""
     import scipy.sparse.linalg as spla
 
-    block = track._block("vertical")
-    s = block["sparse"]
+    block = track.block_matrices("vertical")
+    s = block.sparse
     k = (s["K_rail"] + s["K_support"]).tocsc()
     c, m = s["C"], s["M"]
 
     def load(x):
         dofs, weights = track.mesh.interpolation([x], "vertical")
-        local = np.searchsorted(block["dofs"], dofs[0])
+        local = np.searchsorted(block.dofs, dofs[0])
         f = np.zeros(k.shape[0])
         f[local] = weights[0] * force
         return f, local, weights[0]
@@ -312,7 +361,7 @@ def test_modal_rail_follows_the_fe_rail_under_a_moving_load(cz, bound):
     # c_z = 50 kN s/m and 0.8 % at 5 kN s/m (measured): the residual flexibility is undamped, so the
     # error scales with the fastener damping (track_models.modal docstring). Bounds: 12 % and 2 %.
     track = DiscreteTrack(n_bays=20, radius=300.0, cz=cz)
-    model = track.modal_model(2500.0)
+    model = ModalRail.from_track(track, 2500.0)
     dt, speed, force, x0 = 7e-5, 50 / 3.6, -70e3, 2.0
     n_steps = int(8.0 / speed / dt)
     fe = _fe_newmark_moving_load(track, x0, force, speed, dt, n_steps)

@@ -28,7 +28,7 @@ def comparison():
 
 
 def test_fe_rail_was_included(comparison):
-    assert "FE mid-span" in comparison.curves_low, comparison.notes
+    assert "FE mid-span" in comparison.curves_low
 
 
 @pytest.mark.parametrize(

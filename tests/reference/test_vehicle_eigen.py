@@ -143,16 +143,16 @@ def test_build_car_rejects_bad_input():
     mbs = exu.SystemContainer().AddSystem()
     alignment = Alignment(50.0, 0.0, 0.0, math.inf)
     p = by_name("btype_guangzhou")
-    with pytest.raises(ValueError, match="speed must be >= 0 m/s, got -1.0"):
+    with pytest.raises(ValueError, match=r"speed must be >= 0 \[m/s\], got -1.0"):
         build_car(mbs, p, alignment, 30.0, -1.0)
-    with pytest.raises(ValueError, match="s0 must be a finite number"):
+    with pytest.raises(ValueError, match=r"s0 must be finite \[m\], got nan"):
         build_car(mbs, p, alignment, math.nan, 10.0)
     with pytest.raises(ValueError, match="params must be VehicleParams"):
         build_car(mbs, {"mass": 1}, alignment, 30.0, 10.0)
     with pytest.raises(ValueError, match="alignment must be"):
         build_car(mbs, p, None, 30.0, 10.0)
     car = build_car(mbs, p, alignment, 30.0, 0.0)
-    with pytest.raises(ValueError, match="vertical_stiffness must be > 0 N/m"):
+    with pytest.raises(ValueError, match=r"vertical_stiffness must be > 0 \[N/m\]"):
         add_linear_support(mbs, car, vertical_stiffness=0.0)
     with pytest.raises(ValueError, match="no linear support"):
         support_forces(mbs, car)

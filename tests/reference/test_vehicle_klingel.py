@@ -14,7 +14,7 @@ free oscillation stays close to L_K: the brief's tolerance is 10 %, which covers
 Sec. 2.4) and the weak springs (their stiffness is < 2 % of the gravitational stiffness here).
 
 The wheelset is vehicle_models.wheelset (Rxyz node, axle = third angle), loaded by an axle load so that
-each wheel carries the B-type car's static wheel load; the contact is cosim.coupling's S1002 on CHN60
+each wheel carries the B-type car's static wheel load; the contact is contact.model's S1002 on CHN60
 1:40 lookup evaluated in every residual (vehicle_models.contact_adapter).  lambda_e comes from the rigid
 contact table ``contact.geometry.contact_table(...).equivalent_conicity(amplitude)``.
 """
@@ -28,13 +28,8 @@ import pytest
 exu = pytest.importorskip("exudyn")
 
 from contact import geometry, profiles  # noqa: E402
-from cosim.coupling import (  # noqa: E402
-    ContactModel,
-    CouplingOptions,
-    build_contact_tables,
-    contact_tables,
-    track_table,
-)
+from contact.model import ContactModel, CouplingOptions  # noqa: E402
+from contact.tables import build_contact_tables, contact_tables, track_table  # noqa: E402
 from track_models.alignment import Alignment  # noqa: E402
 from vehicle_models.contact_adapter import ContactAdapter  # noqa: E402
 from vehicle_models.wheelset import WheelsetParams, build_wheelset  # noqa: E402
@@ -50,7 +45,7 @@ INITIAL_YAW = 2.0e-3  # [rad]
 
 
 class ConeLookup:
-    """Test-only conical-wheel lookup (as tests/unit/test_cosim_coupling.py): exact lambda_e = lam."""
+    """Test-only conical-wheel lookup (as tests/unit/test_contact_model.py): exact lambda_e = lam."""
 
     def __init__(self, lam, r0=0.42):
         self.dy = np.arange(-0.015, 0.015 + 1e-12, 5e-5)

@@ -21,9 +21,11 @@ pytest.importorskip("exudyn")
 
 from scipy.ndimage import uniform_filter1d  # noqa: E402
 
-from cosim import coupling  # noqa: E402
-from cosim.run import ContactRecorder, build_simulation, integrate  # noqa: E402
+from contact.kernels import C_N, W_S  # noqa: E402
+from cosim.assembly import build_simulation  # noqa: E402
+from cosim.recording import ContactRecorder  # noqa: E402
 from cosim.scenario import Scenario  # noqa: E402
+from cosim.timeloop import integrate  # noqa: E402
 
 # the R = 200 m case's ramp gradient (120 mm over 40 m) on a shorter entry: 60 mm over 20 m
 TRACK = {"radius": 200.0, "cant_mm": 60.0, "tangent_length": 2.0, "transition_length": 20.0,
@@ -38,8 +40,8 @@ def _ripple(vertical_radius: float) -> tuple[float, float]:
     sim = build_simulation(scenario)
     recorder = ContactRecorder()
     integrate(sim, scenario.run_duration, writer=recorder)
-    load = recorder.contacts[:, 0, 0, :, coupling.C_N].sum(axis=1)  # wheelset 1, left (inner) wheel
-    s = recorder.wheelsets[:, 0, coupling.W_S]
+    load = recorder.contacts[:, 0, 0, :, C_N].sum(axis=1)  # wheelset 1, left (inner) wheel
+    s = recorder.wheelsets[:, 0, W_S]
     steps_per_tenth = int(round(0.1 / scenario.solver.time_step))
     ripple = np.abs(load - uniform_filter1d(load, steps_per_tenth))  # above ~10 Hz
     end = TRACK["tangent_length"] + TRACK["transition_length"]

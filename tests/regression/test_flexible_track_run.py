@@ -3,7 +3,7 @@ deflection and the sleeper-passing excitation that the paper's thesis rests on (
 
 B-type car (``btype_guangzhou``, AW2), S1002 on CHN60 1:40, fasteners 40 MN/m / 50 kN s/m vertical and
 15 MN/m / 50 kN s/m lateral at d_f = 0.6 m (paper Sec. 3.3, scenario defaults), 50 km/h, dt = 7e-5 s,
-rail modes to 2.5 kHz with static correction and full modal damping (cosim.flexible_rail).
+rail modes to 2.5 kHz with static correction and full modal damping (track_models.flexible_rail).
 
 References:
 * static deflection: the FE static point stiffness of the same DiscreteTrack
@@ -25,10 +25,13 @@ import pytest
 
 pytest.importorskip("exudyn")
 
-from cosim import coupling  # noqa: E402
+from contact.kernels import C_N, C_S, C_TZ, W_S  # noqa: E402
+from cosim.assembly import build_simulation  # noqa: E402
 from cosim.log import open_run  # noqa: E402
-from cosim.run import ContactRecorder, build_simulation, integrate, run  # noqa: E402
+from cosim.recording import ContactRecorder  # noqa: E402
 from cosim.scenario import Scenario  # noqa: E402
+from cosim.simulation import run  # noqa: E402
+from cosim.timeloop import integrate  # noqa: E402
 
 SPEED_KMH = 50.0
 SLEEPER_SPACING = 0.6  # [m] scenario default = paper Sec. 4.2
@@ -81,7 +84,7 @@ def _alternating(x: np.ndarray) -> float:
 
 @pytest.fixture(scope="module")
 def tangent_runs(tmp_path_factory):
-    """1 s on tangent track through cosim.run (with its log), flexible and rigid."""
+    """1 s on tangent track through cosim.simulation.run (with its log), flexible and rigid."""
     out = {}
     for flexible in (True, False):
         path = run(_tangent(flexible), tmp_path_factory.mktemp("flexible" if flexible else "rigid"),
@@ -120,7 +123,7 @@ def _lateral_track_force(log, wheelset: int, side: str) -> np.ndarray:
 @pytest.fixture(scope="module")
 def tangent_track(tangent_runs):
     """(DiscreteTrack of the tangent run's rails, their origin s [m]): the FE reference, the scenario's
-    default section and fasteners (cosim.flexible_rail builds the same), no modes needed."""
+    default section and fasteners (track_models.flexible_rail builds the same), no modes needed."""
     from track_models.discrete import DiscreteTrack
 
     data = tangent_runs[True]
@@ -134,7 +137,7 @@ def tangent_track(tangent_runs):
 def test_flexible_tangent_run_is_stable(tangent_runs):
     flexible = tangent_runs[True]
     n = flexible["normal_force"]
-    # the whole second was logged (cosim.run raises on any failed step or check)
+    # the whole second was logged (cosim.simulation.run raises on any failed step or check)
     assert flexible["time"].size == _tangent(True).n_logged_steps
     # no growth: the wheel-load fluctuation of the last quarter second is no larger than that of the
     # second quarter (a growth rate of 1.6 1/s would give a ratio of 1.5; DESIGN Sec. 7 measured
@@ -143,7 +146,7 @@ def test_flexible_tangent_run_is_stable(tangent_runs):
     rms = [np.std(n[k * quarter:(k + 1) * quarter], axis=0) for k in range(4)]
     assert np.all(rms[3] < 1.5 * rms[1])
     # no step-to-step (Nyquist) oscillation: measured 0.006 N with the implicit solve, +-50 N with the
-    # creep forces held from the rail velocity before the solve (cosim.coupling.flexible_contact_kernel)
+    # creep forces held from the rail velocity before the solve (contact.kernels.flexible_contact_kernel)
     assert max(_alternating(n[:, j]) for j in range(8)) < 1.0
     # the wheel loads still carry the car: the mean of the 8 equals the static wheel load within 0.5 %
     assert n.mean() == pytest.approx(flexible["wheel_load"], rel=5e-3)
@@ -158,7 +161,7 @@ def test_flexible_curve_run_is_stable():
     stats = integrate(sim, scenario.run_duration, writer=recorder)
     assert stats["rail"]["not_converged"] == 0
     assert stats["rail"]["max_residual"] < sim.options.rail_tolerance
-    n = recorder.contacts[..., coupling.C_N].sum(axis=3).reshape(-1, 8)
+    n = recorder.contacts[..., C_N].sum(axis=3).reshape(-1, 8)
     # the curve loads the outer wheel of the leading wheelset (right) more than the inner one
     last = slice(-int(0.2 / 7e-5), None)
     assert n[last, 1].mean() > n[last, 0].mean()
@@ -270,7 +273,7 @@ def _run_canted_curve(flexible: bool, creep_update: str = "per_step"):
     sim = build_simulation(scenario)
     recorder = ContactRecorder()
     stats = integrate(sim, scenario.run_duration, writer=recorder)
-    window = recorder.wheelsets[:, -1, coupling.W_S] > 20.0 + 2.0  # the whole car in the circular curve
+    window = recorder.wheelsets[:, -1, W_S] > 20.0 + 2.0  # the whole car in the circular curve
     return sim, recorder, stats, window
 
 
@@ -286,7 +289,7 @@ def test_flexible_run_through_a_canted_300m_curve(creep_update, rigid_canted_cur
     sim, recorder, stats, window = _run_canted_curve(True, creep_update)
     assert stats["rail"]["not_converged"] == 0
     assert np.count_nonzero(window) * 7e-5 > 1.0
-    n = recorder.contacts[..., coupling.C_N].sum(axis=3).reshape(-1, 8)
+    n = recorder.contacts[..., C_N].sum(axis=3).reshape(-1, 8)
     assert max(_alternating(n[window, j]) for j in range(8)) < 1.0  # as on tangent track
     # the sleeper-passing line in the curve: per wheel it ranges from ~1 N (leading inner wheel) to
     # ~120 N (leading outer wheel, flange root), as the wheelset's lateral and roll response adds to or
@@ -296,7 +299,7 @@ def test_flexible_run_through_a_canted_300m_curve(creep_update, rigid_canted_cur
     def rms_line(recorder_, window_):
         t = recorder_.time[window_]
         f = float(np.mean(recorder_.speed[window_])) / SLEEPER_SPACING
-        normal = recorder_.contacts[window_][..., coupling.C_N].sum(axis=3).reshape(-1, 8)
+        normal = recorder_.contacts[window_][..., C_N].sum(axis=3).reshape(-1, 8)
         return math.sqrt(np.mean([_line(normal[:, j], t, f) ** 2 for j in range(8)]))
 
     flexible_line = rms_line(recorder, window)
@@ -307,8 +310,8 @@ def test_flexible_run_through_a_canted_300m_curve(creep_update, rigid_canted_cur
     # superposition of the mean wheel loads on that rail (1 %, as on tangent track; measured 0.3 %)
     contacts = recorder.contacts[window]
     u_z = recorder.rail[window][..., 1].mean(axis=0)  # (wheelset, side)
-    load = contacts[..., coupling.C_TZ].sum(axis=3).mean(axis=0)  # track-normal wheel load [N]
-    s = contacts[..., 0, coupling.C_S].mean(axis=0)
+    load = contacts[..., C_TZ].sum(axis=3).mean(axis=0)  # track-normal wheel load [N]
+    s = contacts[..., 0, C_S].mean(axis=0)
     for side in range(2):
         expected = _superposed_deflection(sim.rail.tracks[side], sim.rail.rail_coordinate(s[:, side]),
                                           load[:, side])

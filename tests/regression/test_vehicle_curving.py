@@ -1,14 +1,14 @@
 """The full car on the contact: static equilibrium, steady curving, the run log, and run-time errors.
 
 B-type car (``btype_guangzhou``, AW2) on rigid CHN60 1:40 rails with S1002 wheels, contact in the residual
-(cosim.run).  References:
+(cosim.simulation and its rooms).  References:
 
 * static equilibrium: the wheel loads carry the car's weight (Newton), 1/8 each on tangent track for
   this symmetric car (body CoG midway between the bogies, equal wheelsets);
 * steady curving: in the (canted) track plane the lateral wheel-rail forces on all 8 wheels balance the
   car's mass times the unbalanced lateral acceleration, m (v^2 cos(phi) / R - g sin(phi)) with
   sin(phi) = h / (2 b0) (EN 13803; the brief's v^2/R - g h/(2 b0) is its first-order form, 0.8 % apart
-  here).  The sum is defined in ``cosim.run.SteadyCurving``: track-plane lateral components of the normal
+  here).  The sum is defined in ``cosim.curving.SteadyCurving``: track-plane lateral components of the normal
   and creep forces of the 8 wheels, time-averaged over the section where all wheelsets are >= 5 m into
   the circular curve.  The tolerance 5 % (brief) covers the car body's slow lateral sway, which the
   average over ~3 s does not fully remove;
@@ -16,7 +16,6 @@ B-type car (``btype_guangzhou``, AW2) on rigid CHN60 1:40 rails with S1002 wheel
 """
 from __future__ import annotations
 
-import importlib
 import math
 
 import h5py
@@ -25,23 +24,20 @@ import pytest
 
 pytest.importorskip("exudyn")
 
-from cosim import coupling  # noqa: E402
+from contact.kernels import C_TY, C_TZ  # noqa: E402
+from contact.model import ContactModel  # noqa: E402
+from cosim import timeloop  # noqa: E402
+from cosim.assembly import build_simulation  # noqa: E402
+from cosim.curving import steady_curving, steady_curving_table  # noqa: E402
 from cosim.errors import DerailmentError, ScenarioError  # noqa: E402
 from cosim.log import open_run  # noqa: E402
-from cosim.run import (  # noqa: E402
-    ContactRecorder,
-    build_simulation,
-    integrate,
-    run,
-    steady_curving,
-    steady_curving_table,
-)
+from cosim.recording import ContactRecorder  # noqa: E402
 from cosim.scenario import Scenario  # noqa: E402
+from cosim.simulation import run  # noqa: E402
+from cosim.timeloop import integrate  # noqa: E402
+from tests.helpers import curving_markdown  # noqa: E402
 
-# the package attribute cosim.run is the run() function (cosim/__init__.py); the module is this one
-run_module = importlib.import_module("cosim.run")
-
-GRAVITY = 9.81  # [m/s^2] as vehicle_models.params.STANDARD_GRAVITY and cosim.run
+GRAVITY = 9.81  # [m/s^2] as vehicle_models.params.STANDARD_GRAVITY (cosim.assembly.GRAVITY)
 
 
 def _scenario(**track):
@@ -59,13 +55,13 @@ def test_static_equilibrium_on_tangent_track():
     integrate(sim, 0.4, writer=recorder)
     c = recorder.contacts[-int(0.2 / 7e-5):]  # last 0.2 s (after 0.5 s settling + 0.2 s)
     # wheel loads: track-normal components of the contact forces on each wheel (both points)
-    loads = c[..., coupling.C_TZ].sum(axis=3).mean(axis=0).reshape(-1)
+    loads = c[..., C_TZ].sum(axis=3).mean(axis=0).reshape(-1)
     weight = sim.params.total_mass * GRAVITY
     assert loads.sum() == pytest.approx(weight, rel=0.005)  # brief: within 0.5 %
     # each wheel carries 1/8: the car is symmetric; 1 % covers the residual pitch/bounce of the settling
     np.testing.assert_allclose(loads / weight, 1.0 / 8.0, rtol=0.01)
     # and the car runs centred on tangent track (the lateral forces of each wheelset cancel)
-    lateral = c[..., coupling.C_TY].sum(axis=(2, 3)).mean(axis=0)
+    lateral = c[..., C_TY].sum(axis=(2, 3)).mean(axis=0)
     assert np.all(np.abs(lateral) < 1e-3 * weight)
 
 
@@ -88,7 +84,7 @@ def test_steady_curving_lateral_force_balance_R300_60kmh():
 def test_curving_table_small_radius_saturation():
     table = steady_curving_table()
     for result in table.results:
-        # With the design cant (cosim.run.design_cant) R = 300-1000 m are nearly balanced at 50 km/h
+        # With the design cant (cosim.curving.design_cant) R = 300-1000 m are nearly balanced at 50 km/h
         # (m a_nc = -0.2..-0.6 kN): there a relative 5 % is 30 N, below the residual of the body's slow
         # sway in a 3 s average; the floor of 0.5 kN is a mean lateral acceleration of 0.01 m/s^2.
         tolerance = max(0.05 * abs(result.expected_lateral_force), 500.0)
@@ -97,7 +93,7 @@ def test_curving_table_small_radius_saturation():
     # the paper's premise (Sec. 3.1, before Eq. 11): saturated creep force on the inner rail of small
     # curves, T = mu N; 0.9 allows FASTSIM's gradual approach to full slip
     assert saturation[200.0] > 0.9 and saturation[300.0] > 0.9
-    print(table.markdown())
+    print(curving_markdown(table))
 
 
 def test_run_log_reads_back_with_units(tmp_path):
@@ -126,7 +122,7 @@ def test_run_log_reads_back_with_units(tmp_path):
 
 def test_interrupted_run_leaves_no_complete_file(tmp_path, monkeypatch):
     calls = {"n": 0}
-    original = run_module.check_contacts
+    original = timeloop.check_contacts  # as the time loop calls it
 
     def interrupt(*args, **kwargs):
         calls["n"] += 1
@@ -134,7 +130,7 @@ def test_interrupted_run_leaves_no_complete_file(tmp_path, monkeypatch):
             raise KeyboardInterrupt
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(run_module, "check_contacts", interrupt)
+    monkeypatch.setattr(timeloop, "check_contacts", interrupt)
     with pytest.raises(KeyboardInterrupt):
         run(_scenario().with_overrides({"solver.duration": 0.2}), tmp_path, progress=False)
     assert not (tmp_path / "run.h5").exists()
@@ -176,11 +172,9 @@ def test_wheel_climb_is_reported_with_time_position_and_value(tmp_path):
 
 def test_run_frees_its_model(tmp_path):
     # the Exudyn user functions hold the Python model and the model holds the system: run() must break
-    # that cycle (cosim.run.release), or every pass of a multi-pass run leaks its model (measured
+    # that cycle (cosim.simulation.release), or every pass of a multi-pass run leaks its model (measured
     # ~0.9 GB a pass with flexible rails before the fix)
     import gc
-
-    from cosim.coupling import ContactModel
 
     def alive():
         gc.collect()

@@ -161,12 +161,12 @@ def test_hertz_curvatures_closed_form():
 @pytest.mark.parametrize(
     ("args", "match"),
     [
-        ((0.0, 0.0, 0.0, 3.3), "rolling_radius must be finite and > 0"),
-        ((-0.42, 0.0, 0.0, 3.3), "rolling_radius must be finite and > 0"),
-        ((float("nan"), 0.0, 0.0, 3.3), "rolling_radius must be finite and > 0"),
+        ((0.0, 0.0, 0.0, 3.3), r"rolling_radius must be > 0 \[m\], got 0\.0"),
+        ((-0.42, 0.0, 0.0, 3.3), r"rolling_radius must be > 0 \[m\], got -0\.42"),
+        ((float("nan"), 0.0, 0.0, 3.3), r"rolling_radius must be finite \[m\], got nan"),
         ((0.42, math.pi / 2, 0.0, 3.3), "contact_angle"),
         ((0.42, float("nan"), 0.0, 3.3), "contact_angle"),
-        ((0.42, 0.0, float("nan"), 3.3), "curvature must be finite"),
+        ((0.42, 0.0, float("nan"), 3.3), r"wheel_curvature must be finite \[1/m\], got nan"),
     ],
 )
 def test_hertz_curvatures_bad_input(args, match):
@@ -239,17 +239,17 @@ def test_lookup_bad_input(s1002_uic60, uic60_lookup):
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        (dict(gauge=0.0), "gauge must be > 0 m"),
-        (dict(gauge=-1.435), "gauge must be > 0 m"),
-        (dict(gauge=float("nan")), "gauge must be > 0 m"),
-        (dict(wheel_radius=0.0), "wheel_radius must be > 0 m"),
-        (dict(wheel_radius=-0.42), "wheel_radius must be > 0 m"),
+        (dict(gauge=0.0), r"gauge must be > 0 \[m\], got 0\.0"),
+        (dict(gauge=-1.435), r"gauge must be > 0 \[m\], got -1\.435"),
+        (dict(gauge=float("nan")), r"gauge must be finite \[m\], got nan"),
+        (dict(wheel_radius=0.0), r"wheel_radius must be > 0 \[m\]"),
+        (dict(wheel_radius=-0.42), r"wheel_radius must be > 0 \[m\]"),
         (dict(flange_back=1.5), r"flange_back \(1.5 m\) must be smaller than gauge"),
         (dict(y_range=(0.01, -0.01, 5e-5)), "y_range is empty"),
         (dict(y_range=(-0.01, 0.01, 0.0)), "step must be > 0"),
         (dict(y_range=(0.0, 0.0, 1e-4)), "fewer than 2 displacements"),
         (dict(y_range=(-0.01, 0.01)), r"y_range must be \(start, stop, step\)"),
-        (dict(rail_cant=float("nan")), "rail_cant must be a finite slope"),
+        (dict(rail_cant=float("nan")), "rail_cant must be finite, got nan"),
         (dict(second_point_tolerance=-1e-4), "second_point_tolerance"),
     ],
 )

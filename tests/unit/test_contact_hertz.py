@@ -132,20 +132,20 @@ def test_hertz_coefficients_consistent_with_ellipse():
 @pytest.mark.parametrize(
     "kwargs,match",
     [
-        ({"A": 0.0, "B": 1.0, "normal_force": 1e4}, r"A must be > 0 1/m.*0\.0"),
-        ({"A": -1.0, "B": 1.0, "normal_force": 1e4}, r"A must be > 0 1/m.*-1\.0"),
-        ({"A": 1.0, "B": 0.0, "normal_force": 1e4}, r"B must be > 0 1/m.*0\.0"),
-        ({"A": 1.0, "B": -2.0, "normal_force": 1e4}, r"B must be > 0 1/m"),
-        ({"A": 1.0, "B": 2.0, "normal_force": -5.0}, r"normal_force must be >= 0 N.*-5\.0"),
-        ({"A": float("nan"), "B": 2.0, "normal_force": 1e4}, r"A must not be NaN"),
-        ({"A": 1.0, "B": float("nan"), "normal_force": 1e4}, r"B must not be NaN"),
-        ({"A": 1.0, "B": 2.0, "normal_force": float("nan")}, r"normal_force must not be NaN"),
-        ({"A": np.array([1.0, -1.0]), "B": 2.0, "normal_force": 1e4}, r"A must be > 0 1/m.*-1\.0"),
-        ({"A": 1.0, "B": 2.0, "normal_force": 1e4, "E": 0.0}, r"E must be > 0 Pa"),
-        ({"A": 1.0, "B": 2.0, "normal_force": 1e4, "nu": 0.5}, r"nu must be in \[0, 0\.5\)"),
-        ({"A": 1.0, "B": 2.0, "normal_force": 1e4, "nu": -0.1}, r"nu must be in \[0, 0\.5\)"),
-        ({"A": 1.0, "B": 2.0, "normal_force": 1e4, "nu": float("nan")}, r"nu must not be NaN"),
-        ({"A": float("inf"), "B": 2.0, "normal_force": 1e4}, r"A must be > 0 1/m and finite"),
+        ({"A": 0.0, "B": 1.0, "normal_force": 1e4}, r"A must be > 0 \[1/m\], got 0\.0"),
+        ({"A": -1.0, "B": 1.0, "normal_force": 1e4}, r"A must be > 0 \[1/m\], got -1\.0"),
+        ({"A": 1.0, "B": 0.0, "normal_force": 1e4}, r"B must be > 0 \[1/m\], got 0\.0"),
+        ({"A": 1.0, "B": -2.0, "normal_force": 1e4}, r"B must be > 0 \[1/m\]"),
+        ({"A": 1.0, "B": 2.0, "normal_force": -5.0}, r"normal_force must be >= 0 \[N\], got -5\.0"),
+        ({"A": float("nan"), "B": 2.0, "normal_force": 1e4}, r"A must be finite \[1/m\], got nan"),
+        ({"A": 1.0, "B": float("nan"), "normal_force": 1e4}, r"B must be finite \[1/m\], got nan"),
+        ({"A": 1.0, "B": 2.0, "normal_force": float("nan")}, r"normal_force must be finite \[N\], got nan"),
+        ({"A": np.array([1.0, -1.0]), "B": 2.0, "normal_force": 1e4}, r"A must be > 0 \[1/m\], got -1\.0"),
+        ({"A": 1.0, "B": 2.0, "normal_force": 1e4, "E": 0.0}, r"E must be > 0 \[Pa\]"),
+        ({"A": 1.0, "B": 2.0, "normal_force": 1e4, "nu": 0.5}, r"nu must be < 0\.5, got 0\.5"),
+        ({"A": 1.0, "B": 2.0, "normal_force": 1e4, "nu": -0.1}, r"nu must be >= 0, got -0\.1"),
+        ({"A": 1.0, "B": 2.0, "normal_force": 1e4, "nu": float("nan")}, r"nu must be finite, got nan"),
+        ({"A": float("inf"), "B": 2.0, "normal_force": 1e4}, r"A must be finite \[1/m\], got inf"),
     ],
 )
 def test_ellipse_rejects_bad_input(kwargs, match):
@@ -156,9 +156,9 @@ def test_ellipse_rejects_bad_input(kwargs, match):
 @pytest.mark.parametrize(
     "args,match",
     [
-        ((1.0, 2.0, -1e-6), r"penetration must be >= 0 m.*-1e-06"),
-        ((1.0, 2.0, float("nan")), r"penetration must not be NaN"),
-        ((0.0, 2.0, 1e-5), r"A must be > 0 1/m"),
+        ((1.0, 2.0, -1e-6), r"penetration must be >= 0 \[m\], got -1e-06"),
+        ((1.0, 2.0, float("nan")), r"penetration must be finite \[m\], got nan"),
+        ((0.0, 2.0, 1e-5), r"A must be > 0 \[1/m\]"),
     ],
 )
 def test_from_penetration_rejects_bad_input(args, match):

@@ -113,11 +113,11 @@ def test_vectorised_matches_scalar():
         (0.04, 0.28, r"a_over_b must be in \[0\.05, 20\.0\].*0\.04"),
         (21.0, 0.28, r"a_over_b must be in \[0\.05, 20\.0\].*21\.0"),
         (-1.0, 0.28, r"a_over_b must be in"),
-        (float("nan"), 0.28, r"a_over_b must not be NaN"),
+        (float("nan"), 0.28, r"a_over_b must be finite, got nan"),
         (1.0, -0.01, r"nu must be in \[0\.0, 0\.5\].*-0\.01"),
         (1.0, 0.51, r"nu must be in \[0\.0, 0\.5\].*0\.51"),
-        (1.0, float("nan"), r"nu must not be NaN"),
-        ("abc", 0.28, r"must be real numbers"),
+        (1.0, float("nan"), r"nu must be finite, got nan"),
+        ("abc", 0.28, r"a_over_b must be a real number or array of real numbers"),
     ],
 )
 def test_rejects_out_of_range_or_nan(a_over_b, nu, match):

@@ -251,20 +251,20 @@ def _good():
     (dict(penetration=float("inf")), "penetration must be finite"),
     (dict(separation="short"), "separation must have the shape of y"),
     (dict(y="reversed"), "y must be strictly increasing"),
-    (dict(y="2d"), "y must be a 1-D array"),
+    (dict(y="2d"), r"y must be a 1-D array \[m\], got shape \(1, "),
     (dict(curvature_x=np.ones(7)), "curvature_x must be a scalar or have the shape of y"),
     (dict(curvature_x=-1.0), "curvature_x must be > 0"),
     (dict(curvature_x=None), "exactly one of curvature_x"),
     (dict(rolling_radius=0.42), "exactly one of curvature_x"),
     (dict(curvature_x=None, rolling_radius=0.0), "rolling_radius must be > 0"),
     (dict(curvature_x=None, rolling_radius=0.42, contact_angle=2.0), "contact_angle must satisfy"),
-    (dict(epsilon=0.0), r"epsilon must be in \(0, 1\]"),
-    (dict(epsilon=1.5), r"epsilon must be in \(0, 1\]"),
+    (dict(epsilon=0.0), r"epsilon must be > 0, got 0\.0"),
+    (dict(epsilon=1.5), r"epsilon must be <= 1, got 1\.5"),
     (dict(n_strips=3), "n_strips must be an integer >= 4"),
-    (dict(n_strips=10.5), "n_strips must be an integer >= 4"),
-    (dict(n_strips=True), "n_strips must be an integer >= 4"),
+    (dict(n_strips=10.5), "n_strips must be an integer, got 10.5"),
+    (dict(n_strips=True), "n_strips must be an integer, got True"),
     (dict(E=-2.1e11), "E must be > 0"),
-    (dict(nu=0.5), r"nu must be in \[0, 0.5\)"),
+    (dict(nu=0.5), r"nu must be < 0\.5, got 0\.5"),
 ])
 def test_kp_contact_bad_input(change, match):
     kwargs = _good()
@@ -305,7 +305,7 @@ def test_too_coarse_sampling_is_an_error():
 @pytest.mark.parametrize("kwargs,match", [
     (dict(A=0.0, B=1.0, penetration=1e-4), "A must be > 0"),
     (dict(A=1.0, B=np.nan, penetration=1e-4), "B must be finite"),
-    (dict(A=1.0, B=1.0, penetration=1e-4, epsilon=-0.5), r"epsilon must be in \(0, 1\]"),
+    (dict(A=1.0, B=1.0, penetration=1e-4, epsilon=-0.5), r"epsilon must be > 0, got -0\.5"),
 ])
 def test_quadratic_gap_bad_input(kwargs, match):
     with pytest.raises(ValueError, match=match):

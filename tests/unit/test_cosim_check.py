@@ -1,5 +1,5 @@
-"""The paper regression table (cosim.check, `cosim check`): track rows, rows read from post_run and
-multipass outputs, statuses, the report formats and the error paths."""
+"""The paper regression table (cosim.paper_check, cosim.check_report, `cosim check`): track rows, rows
+read from post_run and multipass outputs, statuses, the report formats and the error paths."""
 
 from __future__ import annotations
 
@@ -14,25 +14,16 @@ import h5py
 import numpy as np
 import pytest
 
-from cosim.check import (
-    FAIL,
-    INFO,
-    NOT_RUN,
-    PASS,
-    CheckReport,
-    CheckRow,
-    ResultsError,
-    _profile_at,
-    check,
-    plot_paper_comparison,
-    write_report,
-)
+from cosim.check_report import FAIL, INFO, NOT_RUN, PASS, CheckReport, CheckRow, write_report
 from cosim.cli import main
-from cosim.log import synthetic_run
+from cosim.errors import ResultsError
+from cosim.paper_check import check, plot_paper_comparison
 from cosim.post import post_run
-from cosim.post.multipass import MultipassParams, corrugation_amplitude, multipass
+from cosim.post.evolution import MultipassParams, corrugation_amplitude, multipass
+from cosim.post.multipass_file import open_multipass
 from cosim.post.spectra import corrugation_grade
 from cosim.scenario import Scenario
+from tests.helpers import report_json, synthetic_run
 from track_models.sections import CHN60
 
 SPEED = 50.0 / 3.6  # [m/s] the paper's 50 km/h (Sec. 4-5, Table 2)
@@ -249,16 +240,15 @@ def test_cli_prints_the_markdown_table(tmp_path, capsys):
 def test_profile_reconstruction_matches_independent_runs(multipass_results):
     results, full, stops = multipass_results
     path = results / "radius_R200" / "multipass" / "multipass.h5"
-    with h5py.File(path, "r") as h5:
-        keys = sorted(h5["passes"], key=int)
+    with open_multipass(path) as result_file:
         # the multi-pass run stopped at n reaches its last stored profile along the same update sequence
         for n, stopped in stops.items():
-            z = _profile_at(h5, keys, "left", n, path)
+            z = result_file.profile_at("left", n)
             assert np.allclose(z, stopped.profile["left"], rtol=1e-9, atol=1e-18)
         # from update 0 only, the stored final profile is rebuilt (sum of the per-update wear, Eq. 35)
-        z_final = _profile_at(h5, keys, "left", 80_000, path, use_stored=False)
+        z_final = result_file.profile_at("left", 80_000, use_stored=False)
         assert np.allclose(z_final, full.profile["left"], rtol=1e-9, atol=1e-18)
-        assert _profile_at(h5, keys, "left", 80_001, path) is None  # beyond the last update
+        assert result_file.profile_at("left", 80_001) is None  # beyond the last update
 
 
 def test_multipass_rows_are_computed(multipass_results):
@@ -299,7 +289,7 @@ def test_a_multipass_short_of_80000_vehicles_leaves_the_cg_row_not_run(multipass
 
 
 def test_an_incomplete_multipass_reports_how_far_it_got_and_why(multipass_results, tmp_path):
-    # a multi-pass stopped by a failing simulation leaves multipass.incomplete.h5 (cosim.post.multipass)
+    # a multi-pass stopped by a failing simulation leaves multipass.incomplete.h5 (cosim.post.evolution)
     results, full, _ = multipass_results
     target = tmp_path / "radius_R200" / "multipass"
     target.mkdir(parents=True)
@@ -352,7 +342,8 @@ def test_corrupt_multipass_file_names_the_file(tmp_path, capsys):
     target = tmp_path / "radius_R1000" / "multipass"
     target.mkdir(parents=True)
     (target / "multipass.h5").write_bytes(b"not an HDF5 file")
-    with pytest.raises(ResultsError, match=r"radius_R1000/multipass/multipass\.h5: not a readable multipass"):
+    unreadable = r"radius_R1000/multipass/multipass\.h5: not a readable multi-pass result"
+    with pytest.raises(ResultsError, match=unreadable):
         check(tmp_path, compute_track=False)
     assert main(["check", str(tmp_path)]) == 2  # a user error: one line on stderr, no traceback
     assert "multipass.h5" in capsys.readouterr().err
@@ -399,7 +390,7 @@ def test_write_report_and_the_three_formats(empty_report, tmp_path):
     assert len(rows) == len(empty_report.rows)
     assert rows[0]["quantity"] == empty_report.rows[0].quantity
     assert float(rows[0]["our_value"]) == pytest.approx(empty_report.rows[0].our_value, rel=1e-12)
-    data = json.loads(empty_report.to_json())
+    data = json.loads(report_json(empty_report))
     assert data["passed"] == empty_report.passed and len(data["rows"]) == len(empty_report.rows)
     assert data["counts"][NOT_RUN] == 11
     assert not list((tmp_path / "out").glob("*.partial"))

@@ -15,15 +15,17 @@ import cosim
 from cosim import schema
 from cosim.cli import main
 from cosim.errors import ContactLossError, CosimError, DerailmentError
-from cosim.log import open_run, synthetic_run
+from cosim.files import read_sweep_index
+from cosim.log import open_run
+from tests.helpers import synthetic_run
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "scenarios"
 
 
 def fake_run_module(calls: list) -> types.ModuleType:
-    """A stand-in `cosim.run` writing a short synthetic log of the scenario it is given."""
-    module = types.ModuleType("cosim.run")
+    """A stand-in `cosim.simulation` writing a short synthetic log of the scenario it is given."""
+    module = types.ModuleType("cosim.simulation")
 
     def run(scenario, out, rail_vertical_profile=None, progress=True):
         calls.append(scenario)
@@ -91,7 +93,7 @@ def test_python_dash_m_cosim_runs():
 
 @pytest.mark.parametrize(("argv", "message"), [
     (["run", "no/such/scenario.toml"], r"scenario file not found: no/such/scenario.toml"),
-    (["run", str(SCENARIOS / "smoke.toml"), "--set", "track.radius=0"], r"radius must be > 0 m"),
+    (["run", str(SCENARIOS / "smoke.toml"), "--set", "track.radius=0"], r"radius must be > 0 \[m\]"),
     (["run", str(SCENARIOS / "smoke.toml"), "--set", "track.sleeper_spaceing=0.6"],
      r"did you mean 'sleeper_spacing'"),
     (["run", str(SCENARIOS / "smoke.toml"), "--set", "radius"], r"--set expects key=value"),
@@ -99,9 +101,10 @@ def test_python_dash_m_cosim_runs():
     (["inspect", "no/such/run.h5"], r"run log not found"),
     (["post", "no/such/run.h5"], r"run log not found"),
     (["sweep", str(SCENARIOS / "default.toml")], r"needs a \[sweep\] table"),
-    (["multipass", str(SCENARIOS / "smoke.toml"), "--vehicles", "0"], r"--vehicles must be >= 1, got 0"),
+    (["multipass", str(SCENARIOS / "smoke.toml"), "--vehicles", "0"],
+     r"--vehicles must be an integer >= 1, got 0"),
     (["multipass", str(SCENARIOS / "smoke.toml"), "--resimulate-floor-um", "-0.3"],
-     r"--resimulate-floor-um must be > 0 um, got -0.3"),
+     r"--resimulate-floor-um must be > 0 \[um\], got -0.3"),
 ])
 def test_user_errors_print_one_line_and_return_2(argv, message, capsys):
     assert main(argv) == 2
@@ -128,13 +131,13 @@ def test_usage_error_returns_2(capsys):
 
 
 def test_missing_simulation_module_is_reported(monkeypatch, capsys):
-    monkeypatch.setitem(sys.modules, "cosim.run", None)  # import of cosim.run raises ImportError
+    monkeypatch.setitem(sys.modules, "cosim.simulation", None)  # its import raises ImportError
     assert main(["run", str(SCENARIOS / "smoke.toml")]) == 2
     assert re.search(r"cosim run is not available: (ModuleNotFound|Import)Error", one_line_error(capsys))
 
 
 def test_missing_check_module_is_reported(monkeypatch, capsys):
-    monkeypatch.setitem(sys.modules, "cosim.check", None)
+    monkeypatch.setitem(sys.modules, "cosim.paper_check", None)
     assert main(["check"]) == 2
     assert "cosim check is not available" in one_line_error(capsys)
 
@@ -144,7 +147,7 @@ def test_missing_check_module_is_reported(monkeypatch, capsys):
 
 def test_run_applies_overrides_writes_the_log_and_post_processes(tmp_path, monkeypatch, capsys):
     calls: list = []
-    monkeypatch.setitem(sys.modules, "cosim.run", fake_run_module(calls))
+    monkeypatch.setitem(sys.modules, "cosim.simulation", fake_run_module(calls))
     monkeypatch.setitem(sys.modules, "cosim.post", fake_post_module())
     out = tmp_path / "out"
     assert main(["run", str(SCENARIOS / "smoke.toml"), "--out", str(out), "--set", "track.radius=400",
@@ -159,7 +162,7 @@ def test_run_applies_overrides_writes_the_log_and_post_processes(tmp_path, monke
 
 
 def test_run_without_post_processing_still_succeeds(tmp_path, monkeypatch, capsys):
-    monkeypatch.setitem(sys.modules, "cosim.run", fake_run_module([]))
+    monkeypatch.setitem(sys.modules, "cosim.simulation", fake_run_module([]))
     monkeypatch.setitem(sys.modules, "cosim.post", None)
     assert main(["run", str(SCENARIOS / "smoke.toml"), "--out", str(tmp_path), "-q"]) == 0
     assert "post-processing skipped: cosim post is not available" in capsys.readouterr().out
@@ -175,12 +178,12 @@ def test_post_subcommand(tmp_path, monkeypatch, capsys):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_sweep_runs_every_grid_point(tmp_path, monkeypatch, capsys, workers):
-    monkeypatch.setitem(sys.modules, "cosim.run", fake_run_module([]))
+    monkeypatch.setitem(sys.modules, "cosim.simulation", fake_run_module([]))
     monkeypatch.setitem(sys.modules, "cosim.post", fake_post_module())
     out = tmp_path / "sweep"
     assert main(["sweep", str(SCENARIOS / "sweep_spacing.toml"), "--out", str(out),
                  "--workers", str(workers)]) == 0
-    index = json.loads((out / "sweep.json").read_text())
+    index = read_sweep_index(out / "sweep.json")
     names = [r["name"] for r in index["results"]]
     assert len(names) == 4  # four sleeper spacings, paper Table 2
     for name in names:
@@ -189,7 +192,7 @@ def test_sweep_runs_every_grid_point(tmp_path, monkeypatch, capsys, workers):
 
 
 def test_sweep_reports_failed_points(tmp_path, monkeypatch, capsys):
-    module = types.ModuleType("cosim.run")
+    module = types.ModuleType("cosim.simulation")
 
     def run(scenario, out, **kw):
         if scenario.track.sleeper_spacing > 0.65:
@@ -197,10 +200,10 @@ def test_sweep_reports_failed_points(tmp_path, monkeypatch, capsys):
         return synthetic_run(out, n_steps=10, scenario=scenario)
 
     module.run = run
-    monkeypatch.setitem(sys.modules, "cosim.run", module)
+    monkeypatch.setitem(sys.modules, "cosim.simulation", module)
     assert main(["sweep", str(SCENARIOS / "sweep_spacing.toml"), "--out", str(tmp_path), "--no-post"]) == 2
     assert "2 of 4 sweep scenarios failed" in one_line_error(capsys)
-    results = json.loads((tmp_path / "sweep.json").read_text())["results"]
+    results = read_sweep_index(tmp_path / "sweep.json")["results"]
     assert [r["status"] for r in results] == ["ok", "ok", "failed", "failed"]
     assert "wheelset 1 right lost contact" in results[2]["error"]
 
@@ -215,7 +218,7 @@ def test_sweep_scheduler_without_dask_is_a_clear_error(tmp_path, monkeypatch, ca
 
 def test_package_level_run_wrapper_stays_callable(tmp_path, monkeypatch):
     calls: list = []
-    monkeypatch.setitem(sys.modules, "cosim.run", fake_run_module(calls))
+    monkeypatch.setitem(sys.modules, "cosim.simulation", fake_run_module(calls))
     scenario = cosim.Scenario(name="wrapped")
     first = cosim.run(scenario, tmp_path / "a.h5")
     second = cosim.run(scenario, tmp_path / "b.h5")

@@ -9,8 +9,9 @@ import pytest
 
 from cosim import schema
 from cosim.errors import RunLogError
-from cosim.log import CONTACTS, RunLogWriter, inspect, open_run, synthetic_run
+from cosim.log import CONTACTS, RunLogWriter, inspect, open_run
 from cosim.scenario import Scenario
+from tests.helpers import synthetic_run
 
 SCENARIO = Scenario(name="log_test")
 
@@ -200,7 +201,9 @@ def test_wrong_shape_is_named(tmp_path):
     ({"metadata": {"scenario": SCENARIO, "array": np.zeros(3)}}, r"metadata 'array' must be a string"),
 ])
 def test_bad_writer_arguments(tmp_path, kwargs, message):
-    with pytest.raises(RunLogError, match=message):
+    # RunLogError for bad metadata; a bad setting (compression, buffer_rows) is a quantities.ParameterError;
+    # both are ValueErrors
+    with pytest.raises(ValueError, match=message):
         RunLogWriter(tmp_path / "run.h5", **kwargs)
     assert not (tmp_path / "run.h5.partial").exists()
 

@@ -88,7 +88,7 @@ def test_missing_keys_take_documented_defaults_and_name_defaults_to_stem(tmp_pat
     assert s.track.fastener_kz == 40e6
     assert s.solver.time_step == 7e-5
     assert s.contact.wheel_profile == "s1002"
-    # coupling defaults (cosim.coupling: DEFAULT_NORMAL_DAMPING, CouplingOptions; cosim.flexible_rail)
+    # coupling defaults (contact.model: DEFAULT_NORMAL_DAMPING, CouplingOptions; track_models.flexible_rail)
     assert s.contact.normal_damping == 1.5
     assert s.solver.creep_update == "per_step"
     assert s.track.rail_modes_max_frequency == 2500.0
@@ -120,21 +120,21 @@ BAD = [
      r"unknown key 'sleeper_spaceing' in \[track\]; did you mean 'sleeper_spacing'\?"),
     ("[trak]\nradius = 300\n", r"unknown section \[trak\]; did you mean \[track\]\?"),
     ("nmae = 'x'\n", r"unknown key 'nmae'; did you mean 'name'\?"),
-    ("[operation]\nspeed_kmh = 0\n", r"speed must be > 0 m/s, got 0.0 \(given as speed_kmh = 0 km/h\)"),
-    ("[operation]\nspeed_kmh = -5\n", r"speed must be > 0 m/s.*speed_kmh = -5 km/h"),
-    ("[operation]\nspeed = -1.0\n", r"\[operation\] speed must be > 0 m/s, got -1.0"),
+    ("[operation]\nspeed_kmh = 0\n", r"speed must be > 0 \[m/s\], got 0.0 \(given as speed_kmh = 0 km/h\)"),
+    ("[operation]\nspeed_kmh = -5\n", r"speed must be > 0 \[m/s\].*speed_kmh = -5 km/h"),
+    ("[operation]\nspeed = -1.0\n", r"\[operation\] speed must be > 0 \[m/s\], got -1.0"),
     ("[operation]\nspeed = 10.0\nspeed_kmh = 36\n", r"either speed_kmh \[km/h\] or speed"),
-    ("[track]\nradius = 0\n", r"\[track\] radius must be > 0 m .*got 0.0"),
-    ("[track]\nradius = -300.0\n", r"\[track\] radius must be > 0 m .*got -300.0"),
+    ("[track]\nradius = 0\n", r"\[track\] radius must be > 0 \[m\], got 0.0 \(inf or \"straight\""),
+    ("[track]\nradius = -300.0\n", r"\[track\] radius must be > 0 \[m\], got -300.0 .*right-hand curve\)"),
     ("[track]\nradius = 'curvy'\n", r"radius must be a number \[m\], inf or \"straight\", got 'curvy'"),
     ("[track]\nradius = nan\n", r"\[track\] radius must be a number \[m\], got NaN"),
     ("[contact]\npoisson_ratio = nan\n", r"\[contact\] poisson_ratio must be a number \[-\], got NaN"),
     ("[operation]\nspeed_kmh = nan\n", r"speed_kmh must be a number \[km/h\], got nan"),
-    ("[track]\nsleeper_spacing = 0.0\n", r"sleeper_spacing must be > 0 m, got 0.0"),
-    ("[track]\nfastener_kz = -40e6\n", r"fastener_kz must be > 0 N/m, got -40000000.0"),
-    ("[track]\nfastener_cy = -1.0\n", r"fastener_cy must be >= 0 N s/m, got -1.0"),
+    ("[track]\nsleeper_spacing = 0.0\n", r"\[track\] sleeper_spacing must be > 0 \[m\], got 0.0"),
+    ("[track]\nfastener_kz = -40e6\n", r"fastener_kz must be > 0 \[N/m\], got -40000000.0"),
+    ("[track]\nfastener_cy = -1.0\n", r"fastener_cy must be >= 0 \[N s/m\], got -1.0"),
     ("[track]\nfastener_ky = inf\n", r"fastener_ky must be finite \[N/m\], got inf"),
-    ("[track]\ncant_mm = 300\n", r"cant must be within 0..0.2 m .*given as cant_mm = 300 mm"),
+    ("[track]\ncant_mm = 300\n", r"cant must be <= 0.2 \[m\], got 0.3.*given as cant_mm = 300 mm"),
     ("[track]\nflexible = 1\n", r"flexible must be true or false, got 1 \(int\)"),
     ("[track]\nrail_section = 'CHN50'\n",
      r"rail_section must be one of CHN60, UIC60; got 'CHN50'; did you mean 'CHN60'\?"),
@@ -150,21 +150,22 @@ BAD = [
     ("[vehicle]\nload_case = 'aw3'\n", r"load_case must be one of .*; got 'aw3'; did you mean 'AW3'\?"),
     ("[vehicle]\nparameter_set = 'manchester_vehicle1'\n",
      r"load_case 'AW2' is not a load case of manchester_vehicle1"),
-    ("[operation]\nfriction = 0.0\n", r"friction must be within \(0, 1\], got 0.0"),
-    ("[operation]\nfriction = 1.5\n", r"friction must be within \(0, 1\], got 1.5"),
-    ("[solver]\ntime_step = 2e-3\n", r"time_step must be within \(0, 0.001\] s, got 0.002"),
-    ("[solver]\ntime_step = 0.0\n", r"time_step must be within \(0, 0.001\] s, got 0.0"),
+    ("[operation]\nfriction = 0.0\n", r"friction must be > 0, got 0.0"),
+    ("[operation]\nfriction = 1.5\n", r"friction must be <= 1, got 1.5"),
+    ("[solver]\ntime_step = 2e-3\n", r"time_step must be <= 0.001 \[s\], got 0.002"),
+    ("[solver]\ntime_step = 0.0\n", r"time_step must be > 0 \[s\], got 0.0"),
     ("[solver]\ndistance = 10.0\nduration = 1.0\n", r"distance and duration are exclusive"),
-    ("[solver]\nlog_every = 0\n", r"log_every must be >= 1, got 0"),
+    ("[solver]\nlog_every = 0\n", r"log_every must be an integer >= 1, got 0"),
     ("[solver]\nlog_every = 1.5\n", r"log_every must be an integer, got 1.5"),
-    ("[contact]\nfastsim_nx = 1\n", r"fastsim_nx must be within 2..200, got 1"),
-    ("[contact]\nnormal_damping = -0.5\n", r"\[contact\] normal_damping must be >= 0 s/m, got -0.5"),
+    ("[contact]\nfastsim_nx = 1\n", r"fastsim_nx must be an integer >= 2, got 1"),
+    ("[contact]\nnormal_damping = -0.5\n", r"\[contact\] normal_damping must be >= 0 \[s/m\], got -0.5"),
     ("[solver]\ncreep_update = 'per_stepp'\n",
      r"creep_update must be one of per_step, residual; got 'per_stepp'; did you mean 'per_step'\?"),
-    ("[track]\ncant_ramp_vertical_radius = -1.0\n", r"cant_ramp_vertical_radius must be >= 0 m, got -1.0"),
-    ("[solver]\nmax_airborne_time = -0.01\n", r"max_airborne_time must be >= 0 s, got -0.01"),
-    ("[solver]\nmax_wheel_lift_mm = 0.0\n", r"max_wheel_lift must be > 0 m, got 0.0"),
-    ("[track]\nrail_modes_max_frequency = 0.0\n", r"rail_modes_max_frequency must be > 0 Hz, got 0.0"),
+    ("[track]\ncant_ramp_vertical_radius = -1.0\n",
+     r"cant_ramp_vertical_radius must be >= 0 \[m\], got -1.0"),
+    ("[solver]\nmax_airborne_time = -0.01\n", r"max_airborne_time must be >= 0 \[s\], got -0.01"),
+    ("[solver]\nmax_wheel_lift_mm = 0.0\n", r"max_wheel_lift must be > 0 \[m\], got 0.0"),
+    ("[track]\nrail_modes_max_frequency = 0.0\n", r"rail_modes_max_frequency must be > 0 \[Hz\], got 0.0"),
     ("[track]\nrail_length_margin = inf\n", r"rail_length_margin must be finite \[m\], got inf"),
     ("track = 5\n", r"\[track\] must be a table, got 5"),
     ("name = 'a b'\n", r"name must be a non-empty string .*got 'a b'"),
@@ -188,7 +189,7 @@ def test_missing_file_is_a_scenario_error(tmp_path):
 
 
 def test_direct_section_construction_validates_too():
-    with pytest.raises(ScenarioError, match=r"\[track\] radius must be > 0 m"):
+    with pytest.raises(ScenarioError, match=r"\[track\] radius must be > 0 \[m\]"):
         SECTION_TYPES["track"](radius=0.0)
 
 
@@ -213,7 +214,7 @@ def test_with_overrides_replaces_keys_and_si_counterparts():
     ({"track.sleeper_spaceing": 0.6},
      r"unknown key 'sleeper_spaceing' in \[track\]; did you mean 'sleeper_spacing'"),
     ({"trak.radius": 300.0}, r"unknown section \[trak\] in override 'trak.radius'; did you mean \[track\]"),
-    ({"track.radius": 0.0}, r"radius must be > 0 m"),
+    ({"track.radius": 0.0}, r"radius must be > 0 \[m\]"),
     ({"radius": 300.0}, r"override key 'radius' must be 'section.key'"),
     ({"track.radius.x": 300.0}, r"must be 'section.key'"),
 ])
@@ -305,7 +306,7 @@ def test_sweep_names_use_full_keys_when_last_parts_clash(tmp_path):
     ('[sweep]\nbase = "base.toml"\ngird = 1\n', r"unknown key 'gird' in \[sweep\]; did you mean 'grid'"),
     ('[track]\nradius = 1.0\n[sweep]\nbase = "base.toml"\n', r"holds only \[sweep\]"),
     ('[sweep]\nbase = "base.toml"\n[sweep.grid]\n"track.radius" = [0.0]\n',
-     r"grid point radius0: .*radius must be > 0 m"),
+     r"grid point radius0: .*radius must be > 0 \[m\]"),
     ('[sweep]\nbase = "missing.toml"\n[sweep.grid]\n"track.radius" = [1.0]\n', r"scenario file not found"),
     ('[track]\nradius = 1.0\n', r"needs a \[sweep\] table"),
 ])
@@ -338,8 +339,8 @@ def test_name_lists_match_the_implementing_modules():
     assert set(RAIL_PROFILES) | set(WHEEL_PROFILES) <= set(profiles.KNOWN_PROFILES)
     assert set(FLEXIBILITIES) == set(fastsim.FLEXIBILITY_CODES)
     assert set(PARAMETER_SETS) == set(parameter_sets.KNOWN)
-    coupling = pytest.importorskip("cosim.coupling")
-    flexible_rail = pytest.importorskip("cosim.flexible_rail")
+    coupling = pytest.importorskip("contact.model")
+    flexible_rail = pytest.importorskip("track_models.flexible_rail")
     defaults = Scenario()
     assert defaults.contact.normal_damping == coupling.DEFAULT_NORMAL_DAMPING
     for scheme in CREEP_UPDATES:  # every scenario value is a valid coupling option
@@ -347,6 +348,14 @@ def test_name_lists_match_the_implementing_modules():
     assert defaults.solver.creep_update == coupling.CouplingOptions().creep_update
     assert defaults.track.rail_modes_max_frequency == flexible_rail.DEFAULT_MAX_FREQUENCY
     assert defaults.track.rail_length_margin == flexible_rail.DEFAULT_MARGIN
+
+
+def test_track_support_defaults_are_the_default_track_params():
+    # track_models.params.DEFAULT_TRACK is the one declaration of the support defaults.
+    params = pytest.importorskip("track_models.params")
+    support = Scenario().track.support
+    assert support == dataclasses.replace(params.DEFAULT_TRACK, radius=Scenario().track.radius)
+    assert Scenario.from_dict({"track": {"radius": "straight"}}).track.support.radius == math.inf
 
 
 def test_cant_ramp_rounding_follows_the_vertical_radius():

@@ -1,4 +1,4 @@
-"""Corrugation growth G_c (cosim.post.growth): the readings of Eqs. 4-15 and 33, and bad input."""
+"""Corrugation growth G_c (cosim.post.gc_equations, gc_runs): the readings of Eqs. 4-15 and 33, bad input."""
 
 from __future__ import annotations
 
@@ -9,29 +9,27 @@ import numpy as np
 import pytest
 
 from cosim.errors import RunLogError
-from cosim.log import synthetic_run
-from cosim.post.growth import (
+from cosim.post.gc_equations import (
     ContactParams,
     GrowthResult,
     HarmonicTrackParams,
-    contact_parameters_from_run,
     creep_force_derivatives,
     eq33_as_printed,
-    growth,
     growth_eq14,
     growth_general,
     growth_numerical,
     harmonic_receptances,
     k_factors,
-    sensitivity,
 )
+from cosim.post.gc_runs import contact_parameters_from_run, growth, sensitivity
 from cosim.scenario import Scenario
+from tests.helpers import synthetic_run
 
 SPEED = 50.0 / 3.6  # [m/s]
 FREQ = np.arange(10.0, 1001.0, 5.0)  # [Hz]
 
 # A tread contact of the size a 70 kN wheel load gives on CHN60 / S1002 (a = 6.2, b = 4.9 mm,
-# d = 85 um: cosim.log.synthetic_run's Hertz closed form), saturated-ish creepage.
+# d = 85 um: tests.helpers.synthetic_run's Hertz closed form), saturated-ish creepage.
 CONTACT = ContactParams(
     normal_force=70e3,
     semi_axis_a=6.2e-3,
@@ -203,7 +201,7 @@ def test_sensitivity_rows_are_the_direct_evaluations():
     track = HarmonicTrackParams.from_section()
     sweep = sensitivity("kz", [20e6, 40e6, 80e6], CONTACT, track, frequencies=FREQ)
     assert sweep.growth.shape == (3, FREQ.size)
-    from cosim.post.growth import growth_frequency_form
+    from cosim.post.gc_equations import growth_frequency_form
 
     direct = growth_frequency_form(FREQ, CONTACT, dataclasses.replace(track, kz=80e6))
     np.testing.assert_allclose(sweep.growth[2], direct, rtol=1e-12)
@@ -237,9 +235,9 @@ def test_contact_parameters_from_a_run(curve_run):
 
 
 def test_bad_contact_parameters_raise():
-    with pytest.raises(ValueError, match="normal_force must be > 0 N, got -5.0"):
+    with pytest.raises(ValueError, match=r"normal_force must be > 0 \[N\], got -5.0"):
         dataclasses.replace(CONTACT, normal_force=-5.0)
-    with pytest.raises(ValueError, match="creepage_ratio must be within"):
+    with pytest.raises(ValueError, match=r"creepage_ratio must be <= 1, got 1.5"):
         dataclasses.replace(CONTACT, creepage_ratio=1.5)
     with pytest.raises(ValueError, match="semi_axis_b must be finite"):
         dataclasses.replace(CONTACT, semi_axis_b=float("nan"))

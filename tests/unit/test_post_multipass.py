@@ -1,4 +1,5 @@
-"""Multi-pass evolution (cosim.post.multipass, Sec. 3.2, Eq. 35) with a fake runner writing logs."""
+"""Multi-pass evolution (cosim.post.evolution, Sec. 3.2, Eq. 35) with a fake runner writing logs; its file
+(cosim.post.multipass_file)."""
 
 from __future__ import annotations
 
@@ -7,16 +8,16 @@ import numpy as np
 import pytest
 
 from cosim.errors import ContactLossError, MultipassStopped
-from cosim.log import synthetic_run
-from cosim.post.multipass import (
+from cosim.post.evolution import (
     MultipassParams,
     corrugation_amplitude,
     high_pass,
     multipass,
     peak_amplitude,
-    read_multipass,
 )
+from cosim.post.multipass_file import read_multipass
 from cosim.scenario import Scenario
+from tests.helpers import synthetic_run
 
 # 2e-4 s steps (2.8 mm of travel at 50 km/h) keep the fake logs small; the wear sweep integration is
 # exact for any travel per step (tests/unit/test_post_wear.py)
@@ -248,18 +249,18 @@ def test_post_multipass_writes_the_corrugation_grade(evolved, tmp_path):
     np.testing.assert_array_equal(with_ref["cg_reference_left_db"], result.corrugation_grade(0.1389, "left"))
     header = (tmp_path / "ref" / "table_corrugation_grade.csv").read_text().splitlines()[0]
     assert header.split(",")[3:5] == ["cg_reference_left_db_re_1um", "cg_reference_right_db_re_1um"]
-    with pytest.raises(ValueError, match="speed and reference_frequency must be > 0"):
+    with pytest.raises(ValueError, match=r"speed must be > 0 \[m/s\], got 0.0"):
         post_multipass(result, tmp_path / "bad", speed=0.0)
 
 
 def test_runner_profile_holds_the_edge_values_beyond_the_run():
-    from cosim.post.multipass import PROFILE_PAD, runner_profile
+    from cosim.post.evolution import PROFILE_PAD, runner_profile
 
     s = 10.0 + np.arange(1000) * 1e-3
     z = -1e-4 + 1e-8 * np.sin(2 * np.pi * s / 0.07)
     s_ext, z_left, z_right = runner_profile(SCENARIO, s, z, 2 * z)
     # from -PROFILE_PAD to the run's distance (the alignment, 160 m) + PROFILE_PAD, edges held: the
-    # worn rail continues instead of stepping back to z = 0 (cosim.coupling's value outside the grid)
+    # worn rail continues instead of stepping back to z = 0 (contact.model's value outside the grid)
     assert s_ext[0] == -PROFILE_PAD and s_ext[-1] == SCENARIO.run_distance + PROFILE_PAD
     assert z_left[0] == z[0] and z_left[-1] == z[-1] and z_right[-1] == 2 * z[-1]
     np.testing.assert_array_equal(s_ext[1:-1], s)
@@ -267,7 +268,7 @@ def test_runner_profile_holds_the_edge_values_beyond_the_run():
 
 def test_feedback_window_keeps_curve_wear_and_smooths_elsewhere():
     """MultipassParams.feedback = "curve": full wear on the curve body, only its 1 m running mean outside."""
-    from cosim.post.multipass import _fed_back, feedback_weight
+    from cosim.post.evolution import _fed_back, feedback_weight
 
     scenario = Scenario.from_dict({"name": "window", "track": {"tangent_length": 10.0,
                                    "transition_length": 20.0, "curve_length": 40.0}})
@@ -290,7 +291,7 @@ def test_feedback_window_keeps_curve_wear_and_smooths_elsewhere():
 
 
 def test_feedback_option_is_validated():
-    with pytest.raises(ValueError, match="feedback must be 'curve' or 'all'"):
+    with pytest.raises(ValueError, match="feedback must be one of 'curve', 'all', got 'rails'"):
         MultipassParams(feedback="rails")
-    with pytest.raises(ValueError, match="feedback_taper must be > 0 m"):
+    with pytest.raises(ValueError, match=r"feedback_taper must be > 0 \[m\]"):
         MultipassParams(feedback_taper=0.0)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from cosim.errors import RunLogError
-from cosim.log import synthetic_run
 from cosim.post import post_run, wear
 from cosim.scenario import Scenario
+from tests.helpers import synthetic_run
 
 # a short curve (tangent 0, transition 5 m, curve 25 m) that a 30,000-step synthetic log (29 m) covers
 SCENARIO = Scenario.from_dict(
@@ -85,7 +85,7 @@ def test_post_run_of_an_incomplete_log_raises(tmp_path, posted):
 
 
 def test_sensitivity_study_writes_fig3_and_its_table(tmp_path):
-    from cosim.post.growth import ContactParams, HarmonicTrackParams, growth_frequency_form
+    from cosim.post.gc_equations import ContactParams, HarmonicTrackParams, growth_frequency_form
     from cosim.post.report import sensitivity_study
 
     contact = ContactParams(

@@ -172,5 +172,5 @@ def test_wavelength_outside_all_bands_raises():
 
 
 def test_non_positive_speed_raises():
-    with pytest.raises(ValueError, match="speed must be a finite number > 0 m/s"):
+    with pytest.raises(ValueError, match=r"speed must be > 0 \[m/s\]"):
         frequency_to_wavelength(200.0, 0.0)

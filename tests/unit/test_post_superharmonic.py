@@ -1,4 +1,4 @@
-"""Superharmonic table (cosim.post.superharmonic, paper Table 2) in CSV and Markdown."""
+"""Superharmonic table (cosim.post.superharmonic_table, paper Table 2) in CSV and Markdown."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from cosim.post.superharmonic import PAPER_TABLE2, superharmonic
+from cosim.post.superharmonic_table import PAPER_TABLE2, superharmonic
 
 SPEED = 50.0 / 3.6  # [m/s] Table 2's 50 km/h
 
@@ -59,7 +59,7 @@ def test_missing_corrugation_frequency_is_nan():
 
 
 def test_bad_input_raises():
-    with pytest.raises(ValueError, match="sleeper_spacing must be > 0 m"):
+    with pytest.raises(ValueError, match=r"sleeper_spacing must be > 0 \[m\]"):
         superharmonic(SPEED, [0.0], [190.0])
     with pytest.raises(ValueError, match="same length"):
         superharmonic(SPEED, [0.5, 0.6], [190.0])

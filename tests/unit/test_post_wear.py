@@ -1,4 +1,4 @@
-"""Wear depth from friction power (cosim.post.wear, paper Eq. 34 as read): closed forms and errors."""
+"""Wear depth from friction power (cosim.post.wear_depth, paper Eq. 34 as read): closed forms and errors."""
 
 from __future__ import annotations
 
@@ -10,18 +10,19 @@ import numpy as np
 import pytest
 
 from cosim.errors import RunLogError
-from cosim.log import open_run, synthetic_run
-from cosim.post.growth import WEAR_COEFFICIENT
-from cosim.post.wear import (
+from cosim.log import open_run
+from cosim.post.sides import rail_side
+from cosim.post.wear_depth import (
+    WEAR_COEFFICIENT,
     archard_energy_volume,
     deposit_wear,
-    rail_side,
     usfd_volume,
     usfd_wear_rate,
     wear,
     wear_both,
 )
 from cosim.scenario import Scenario
+from tests.helpers import synthetic_run
 
 K = WEAR_COEFFICIENT  # 2.103e-13 m^3/J, Sec. 3.2 (exponent read as -13)
 DX = 1e-3  # [m]
@@ -165,7 +166,7 @@ def test_unknown_model_and_distribution_raise(run_file):
         wear(run_file, model="archard")
     with pytest.raises(ValueError, match="distribution must be one of"):
         wear(run_file, distribution="gauss")
-    with pytest.raises(ValueError, match="grid must be > 0 m"):
+    with pytest.raises(ValueError, match=r"grid must be > 0 \[m\]"):
         wear(run_file, grid=0.0)
 
 
@@ -208,7 +209,7 @@ def test_negative_volume_and_nan_positions_raise():
         deposit_wear(x, [0.0], [0.0], [1e-3], [1e-6], [-1.0])
     with pytest.raises(ValueError, match="s_start must be finite"):
         deposit_wear(x, [np.nan], [0.0], [1e-3], [1e-6], [1.0])
-    with pytest.raises(ValueError, match="friction_power must be >= 0 W"):
+    with pytest.raises(ValueError, match=r"friction_power must be >= 0 \[W\]"):
         archard_energy_volume([-1.0], [1.0])
 
 

@@ -9,16 +9,17 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from track_models import DiscreteTrack, SecondLayerParams, sections
-from track_models.discrete import (
+from track_models import DEFAULT_TRACK, DiscreteTrack, SecondLayerParams, sections
+from track_models.modal import ModalRail
+from track_models.plots import plot_receptance
+from track_models.rail_mesh import (
     ELEMENTS_PER_BENDING_WAVELENGTH,
     ELEMENTS_PER_TORSION_WAVELENGTH,
-    _eigs_below,
     bending_wavelength,
     elements_per_bay_for,
     torsional_wavelength,
 )
-from track_models.plots import plot_receptance
+from track_models.rail_modes import eigenpairs_below
 from track_models.sections import CHN60, UIC60, RailSection
 
 # A short track keeps the unit tests fast; physics checks on the 60 m track are in tests/reference.
@@ -73,8 +74,8 @@ def _section(**changes) -> RailSection:
 @pytest.mark.parametrize(
     ("changes", "match"),
     [
-        ({"area": -1.0}, "area of rail section CHN60 must be a finite number > 0"),
-        ({"E": float("nan")}, "E of rail section CHN60 must be a finite number > 0"),
+        ({"area": -1.0}, r"area of rail section CHN60 must be > 0 \[m\^2\], got -1.0"),
+        ({"E": float("nan")}, r"E of rail section CHN60 must be finite \[Pa\], got nan"),
         ({"I_lateral": 0.0}, "I_lateral"),
         ({"polar_moment": 1e-6}, "polar_moment of rail section CHN60"),
         ({"area": 77.45}, "check the units"),  # cm^2 entered as m^2
@@ -101,26 +102,26 @@ def test_section_lookup_by_name():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"sleeper_spacing": 0.0}, r"sleeper_spacing must be > 0 m, got 0.0"),
-        ({"sleeper_spacing": -0.6}, r"sleeper_spacing must be > 0 m, got -0.6"),
-        ({"kz": -1.0}, r"kz must be >= 0 N/m, got -1.0"),
-        ({"cz": -5.0}, r"cz must be >= 0 N s/m, got -5.0"),
+        ({"sleeper_spacing": 0.0}, r"sleeper_spacing must be > 0 \[m\], got 0.0"),
+        ({"sleeper_spacing": -0.6}, r"sleeper_spacing must be > 0 \[m\], got -0.6"),
+        ({"kz": -1.0}, r"kz must be >= 0 \[N/m\], got -1.0"),
+        ({"cz": -5.0}, r"cz must be >= 0 \[N s/m\], got -5.0"),
         ({"ky": float("nan")}, r"ky must be finite \[N/m\], got nan"),
-        ({"cy": -1.0}, r"cy must be >= 0 N s/m"),
-        ({"k_roll": -1.0}, r"k_roll must be >= 0 N m/rad"),
-        ({"radius": 0.0}, r"radius must be > 0 m, got 0.0"),
-        ({"radius": -300.0}, r"radius must be > 0 m, got -300.0"),
-        ({"radius": -math.inf}, r"radius must be > 0 m"),
+        ({"cy": -1.0}, r"cy must be >= 0 \[N s/m\]"),
+        ({"k_roll": -1.0}, r"k_roll must be >= 0 \[N m/rad\]"),
+        ({"radius": 0.0}, r"radius must be > 0 \[m\], got 0.0"),
+        ({"radius": -300.0}, r"radius must be > 0 \[m\], got -300.0"),
+        ({"radius": -math.inf}, r"radius must be > 0 \[m\]"),
         ({"radius": float("nan")}, r"radius must be finite"),
         ({"n_bays": 1}, r"n_bays must be an integer >= 2, got 1"),
-        ({"n_bays": 10.5}, r"n_bays must be an integer >= 2, got 10.5"),
+        ({"n_bays": 10.5}, r"n_bays must be an integer, got 10.5"),
         ({"loss_factor": -0.1}, r"loss_factor must be >= 0"),
         ({"elements_per_bay": 0}, r"elements_per_bay must be an integer >= 1"),
         (
             {"elements_per_bay": 2, "max_frequency": 2500.0},
             r"elements_per_bay=2 resolves .* use elements_per_bay >= 8",
         ),
-        ({"max_frequency": -1.0}, r"max_frequency must be > 0 Hz"),
+        ({"max_frequency": -1.0}, r"max_frequency must be > 0 \[Hz\]"),
         ({"section": "CHN60"}, r"section must be a RailSection"),
         ({"second_layer": {"sleeper_mass": 100}}, r"second_layer must be SecondLayerParams"),
     ],
@@ -130,10 +131,21 @@ def test_discrete_track_rejects_bad_parameters(kwargs, match):
         DiscreteTrack(**kwargs)
 
 
+def test_default_support_and_from_track_are_the_default_track_params():
+    # The fastener defaults are declared once, in track_models.params.DEFAULT_TRACK.
+    track = DiscreteTrack(**SHORT)
+    support = (track.sleeper_spacing, track.kz, track.cz, track.ky, track.cy, track.radius, track.loss_factor)
+    assert support == dataclasses.astuple(DEFAULT_TRACK)
+    assert DiscreteTrack.from_track(DEFAULT_TRACK, **SHORT) == track
+    curved = dataclasses.replace(DEFAULT_TRACK, kz=60e6, radius=300.0, loss_factor=0.02)
+    assert DiscreteTrack.from_track(curved, **SHORT) == DiscreteTrack(kz=60e6, radius=300.0, loss_factor=0.02,
+                                                                       **SHORT)
+
+
 def test_second_layer_rejects_bad_parameters():
-    with pytest.raises(ValueError, match=r"second_layer.sleeper_mass must be > 0 kg, got 0"):
+    with pytest.raises(ValueError, match=r"second_layer.sleeper_mass must be > 0 \[kg\], got 0"):
         SecondLayerParams(sleeper_mass=0, kz=1e8, cz=1e4, ky=1e8, cy=1e4)
-    with pytest.raises(ValueError, match=r"second_layer.cy must be >= 0 N s/m, got -1"):
+    with pytest.raises(ValueError, match=r"second_layer.cy must be >= 0 \[N s/m\], got -1"):
         SecondLayerParams(sleeper_mass=100, kz=1e8, cz=1e4, ky=1e8, cy=-1)
 
 
@@ -143,15 +155,15 @@ def test_methods_reject_bad_arguments():
         track.receptance([100.0, 2000.0], track.midspan_position())
     with pytest.raises(ValueError, match=r"f_max=3000 Hz exceeds"):
         track.modes(3000.0)
-    with pytest.raises(ValueError, match=r"freqs must be finite and >= 0 Hz"):
+    with pytest.raises(ValueError, match=r"freqs must be >= 0 \[Hz\], got -5.0"):
         track.receptance([-5.0], 1.0)
     with pytest.raises(ValueError, match=r"x must lie on the rail, 0 <= x <= 7.2 m"):
         track.receptance([100.0], 8.0)
     with pytest.raises(ValueError, match=r"x must be finite"):
         track.point_stiffness(float("nan"))
-    with pytest.raises(ValueError, match=r"direction must be one of \('lateral', 'vertical', 'torsional'\)"):
+    with pytest.raises(ValueError, match=r"direction must be one of 'lateral', 'vertical', 'torsional', got"):
         track.receptance([100.0], 1.0, direction="longitudinal")
-    with pytest.raises(ValueError, match=r"f_max must be > 0 Hz"):
+    with pytest.raises(ValueError, match=r"f_max must be > 0 \[Hz\]"):
         track.natural_frequencies(0.0)
     with pytest.raises(ValueError, match=r"x must be a single position \[m\], got an array of shape \(2,\)"):
         track.receptance([100.0], [1.0, 2.0])
@@ -192,7 +204,7 @@ def _unsupported(n_bays=2, elements_per_bay=4, radius=math.inf) -> DiscreteTrack
 
 
 def _block_eigenfrequencies(track: DiscreteTrack, direction: str) -> np.ndarray:
-    block = track._block(direction)["sparse"]
+    block = track.block_matrices(direction).sparse
     lam = scipy.linalg.eigh(
         (block["K_rail"] + block["K_support"]).toarray(), block["M"].toarray(), eigvals_only=True
     )
@@ -256,11 +268,11 @@ def test_spectrum_slicing_matches_a_dense_eigensolver():
     # The sliced shift-invert eigsh (with inertia-count checks) must return exactly the dense
     # generalised eigenvalues below the cut-off; 1e-8 relative is far above round-off (1e-12).
     track = DiscreteTrack(n_bays=20, radius=300.0)
-    block = track._block("vertical")["sparse"]
+    block = track.block_matrices("vertical").sparse
     k = (block["K_rail"] + block["K_support"]).tocsc()
     m = block["M"].tocsc()
     lam_max = (2 * math.pi * 2500.0) ** 2
-    vals, vecs = _eigs_below(k, m, lam_max, window=40)  # several windows
+    vals, vecs = eigenpairs_below(k, m, lam_max, window=40)  # several windows
     dense = scipy.linalg.eigh(k.toarray(), m.toarray(), eigvals_only=True)
     dense = dense[dense <= lam_max]
     assert len(vals) == len(dense)
@@ -323,7 +335,7 @@ def test_second_layer_adds_sleeper_dofs_and_lowers_the_on_pad_frequency():
 @pytest.fixture(scope="module")
 def short_modal():
     track = DiscreteTrack(n_bays=12, radius=300.0)
-    return track, track.modal_model(2500.0)
+    return track, ModalRail.from_track(track, 2500.0)
 
 
 def test_static_correction_restores_the_exact_static_flexibility(short_modal):
@@ -361,7 +373,7 @@ def test_modal_receptance_from_the_diagonalised_state_equals_the_direct_solve(sh
     # H(w) = S (K - w^2 I + i w C)^-1 S^T + r from the eigen-decomposition of the state matrix must
     # equal the direct dense solve (round-off times the eigenvector condition ~1e4: 1e-9 relative).
     track, full_model = short_modal
-    model = full_model if damping == "full" else track.modal_model(2500.0, damping="diagonal")
+    model = full_model if damping == "full" else ModalRail.from_track(track, 2500.0, damping="diagonal")
     freqs = np.linspace(0.0, 2000.0, 25)
     for direction in ("vertical", "lateral"):
         x = 2.13
@@ -451,7 +463,7 @@ def test_diagonalised_integrator_equals_newmark_on_the_coupled_modal_equations(s
 def test_undamped_free_vibration_conserves_energy():
     # Average-acceleration Newmark conserves the energy of an undamped linear system exactly.
     track = DiscreteTrack(cz=0, cy=0, c_roll=0, **SHORT)
-    modal = track.modal_model(2500.0, static_correction=False)
+    modal = ModalRail.from_track(track, 2500.0, static_correction=False)
     x = np.array([3.3])
     modal.step(1e-4, x, np.array([-1e5]))  # impulse-like start
     energies = []
@@ -465,7 +477,7 @@ def test_undamped_free_vibration_conserves_energy():
 
 def test_modal_rail_rejects_bad_input(short_modal):
     _, modal = short_modal
-    with pytest.raises(ValueError, match=r"dt must be a finite time step > 0 s, got 0.0"):
+    with pytest.raises(ValueError, match=r"dt must be > 0 \[s\], got 0.0"):
         modal.step(0.0, [1.0], [-1e3])
     with pytest.raises(ValueError, match=r"forces must have shape \(1, 2\) for direction 'both'"):
         modal.step(1e-4, [1.0], [-1e3], "both")
@@ -473,10 +485,10 @@ def test_modal_rail_rejects_bad_input(short_modal):
         modal.step(1e-4, [100.0], [-1e3])
     with pytest.raises(ValueError, match=r"forces must be finite"):
         modal.step(1e-4, [1.0], [float("nan")])
-    with pytest.raises(ValueError, match=r"direction must be one of \('vertical', 'lateral', 'both'\)"):
+    with pytest.raises(ValueError, match=r"direction must be one of 'vertical', 'lateral', 'both'"):
         modal.predict(1e-4, [1.0], "torsional")
-    with pytest.raises(ValueError, match=r"damping must be 'full' or 'diagonal'"):
-        DiscreteTrack(**SHORT).modal_model(500.0, damping="rayleigh")
+    with pytest.raises(ValueError, match=r"damping must be one of 'full', 'diagonal', got 'rayleigh'"):
+        ModalRail.from_track(DiscreteTrack(**SHORT), 500.0, damping="rayleigh")
     modal.reset()
 
 

@@ -118,7 +118,7 @@ def test_bad_irregularity_input(tmp_path):
         spectrum_by_name("german_medium")
     with pytest.raises(ValueError, match="direction must be 'vertical', 'lateral' or 'cross_level'"):
         german_psd(1.0, "gauge")
-    with pytest.raises(ValueError, match="length must be > 0 m, got -5.0"):
+    with pytest.raises(ValueError, match=r"length must be > 0 \[m\], got -5.0"):
         random_irregularity(-5.0)
     with pytest.raises(ValueError, match="wavelength_range must be 0 < min < max"):
         random_irregularity(10.0, 0.5, wavelength_range=(80.0, 1.0))

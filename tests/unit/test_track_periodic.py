@@ -151,26 +151,26 @@ def test_section_like_object_is_accepted():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"freqs": [-1.0]}, "freqs must be finite and >= 0 Hz, got -1.0"),
-        ({"freqs": [np.nan]}, "freqs must be finite"),
+        ({"freqs": [-1.0]}, r"freqs must be >= 0 \[Hz\], got -1.0"),
+        ({"freqs": [np.nan]}, r"freqs must be finite \[Hz\], got nan"),
         ({"freqs": [[1.0, 2.0]]}, "freqs must be a scalar or 1-D array"),
-        ({"freqs": "abc"}, "freqs must be real numbers"),
-        ({"direction": "longitudinal"}, "direction must be one of"),
-        ({"sleeper_spacing": 0.0}, "sleeper_spacing must be > 0 m"),
-        ({"kz": -40e6}, "kz must be > 0 N/m"),
-        ({"cz": -1.0}, "cz must be >= 0 N s/m"),
-        ({"direction": "lateral", "ky": 0.0}, "ky must be > 0 N/m"),
-        ({"direction": "lateral", "cy": -5.0}, "cy must be >= 0 N s/m"),
-        ({"radius": 0.0}, "radius must be > 0 m"),
-        ({"radius": -300.0}, "radius must be > 0 m"),
-        ({"loss_factor": -0.1}, "loss_factor must be >= 0"),
-        ({"x": math.nan}, "x must not be NaN"),
-        ({"x": math.inf}, "x must be finite"),
-        ({"n_harmonics": 0}, "n_harmonics must be None or an integer >= 1, got 0"),
-        ({"n_harmonics": 2.5}, "n_harmonics must be None or an integer >= 1"),
-        ({"n_harmonics": True}, "n_harmonics must be None or an integer >= 1"),
+        ({"freqs": "abc"}, "freqs must be a real number or array of real numbers"),
+        ({"direction": "longitudinal"}, "direction must be one of 'vertical', 'lateral', got 'long"),
+        ({"sleeper_spacing": 0.0}, r"sleeper_spacing must be > 0 \[m\]"),
+        ({"kz": -40e6}, r"kz must be > 0 \[N/m\]"),
+        ({"cz": -1.0}, r"cz must be >= 0 \[N s/m\]"),
+        ({"direction": "lateral", "ky": 0.0}, r"ky must be > 0 \[N/m\]"),
+        ({"direction": "lateral", "cy": -5.0}, r"cy must be >= 0 \[N s/m\]"),
+        ({"radius": 0.0}, r"radius must be > 0 \[m\], got 0.0"),
+        ({"radius": -300.0}, r"radius must be > 0 \[m\], got -300.0"),
+        ({"loss_factor": -0.1}, "loss_factor must be >= 0, got -0.1"),
+        ({"x": math.nan}, r"x must be finite \[m\], got nan"),
+        ({"x": math.inf}, r"x must be finite \[m\], got inf"),
+        ({"n_harmonics": 0}, "n_harmonics must be an integer >= 1, got 0"),
+        ({"n_harmonics": 2.5}, "n_harmonics must be an integer, got 2.5"),
+        ({"n_harmonics": True}, "n_harmonics must be an integer, got True"),
         ({"n_harmonics": 4, "n_kappa": 4}, "n_kappa must be an integer >= 8, got 4"),
-        ({"odd_term": "R4"}, "odd_term must be 'paper' or 'eq17'"),
+        ({"odd_term": "R4"}, "odd_term must be one of 'paper', 'eq17', got 'R4'"),
         ({"section": SimpleNamespace(E=2e11)}, "lacks G, I_vertical"),
         (
             {
@@ -183,7 +183,7 @@ def test_section_like_object_is_accepted():
                     mass_per_length=60.0,
                 )
             },
-            "section.G must be > 0 Pa",
+            r"section.G must be > 0 \[Pa\], got -8",
         ),
     ],
 )
@@ -195,9 +195,9 @@ def test_receptance_bad_input(kwargs, match):
 
 
 def test_band_edge_bad_input():
-    with pytest.raises(ValueError, match="f_max must be > 0 Hz"):
+    with pytest.raises(ValueError, match=r"f_max must be > 0 \[Hz\]"):
         periodic.band_edge_frequencies(-10.0)
-    with pytest.raises(ValueError, match="resolution must be > 0 Hz"):
+    with pytest.raises(ValueError, match=r"resolution must be > 0 \[Hz\]"):
         periodic.band_edge_frequencies(100.0, resolution=0.0)
     with pytest.raises(ValueError, match="direction must be one of"):
         periodic.pinned_pinned_frequency("torsional")
@@ -294,13 +294,13 @@ def test_continuous_receptance_is_passive():
 @pytest.mark.parametrize(
     ("args", "kwargs", "match"),
     [
-        (([-5.0], EI_V, M, 1e7), {}, "freqs must be >= 0 Hz, got -5.0"),
-        (([np.nan], EI_V, M, 1e7), {}, "freqs must be finite"),
-        (([10.0], 0.0, M, 1e7), {}, "EI must be > 0 N m\\^2"),
-        (([10.0], EI_V, -1.0, 1e7), {}, "m must be > 0 kg/m"),
-        (([10.0], EI_V, M, -1e7), {}, "s must be >= 0 N/m\\^2"),
-        (([10.0], EI_V, M, 1e7), {"eta": -0.1}, "eta must be >= 0"),
-        (([10.0], EI_V, M, 1e7), {"c": -1.0}, "c must be >= 0 N s/m\\^2"),
+        (([-5.0], EI_V, M, 1e7), {}, r"freqs must be >= 0 \[Hz\], got -5.0"),
+        (([np.nan], EI_V, M, 1e7), {}, r"freqs must be finite \[Hz\]"),
+        (([10.0], 0.0, M, 1e7), {}, r"EI must be > 0 \[N m\^2\]"),
+        (([10.0], EI_V, -1.0, 1e7), {}, r"m must be > 0 \[kg/m\]"),
+        (([10.0], EI_V, M, -1e7), {}, r"s must be >= 0 \[N/m\^2\]"),
+        (([10.0], EI_V, M, 1e7), {"eta": -0.1}, "eta must be >= 0, got -0.1"),
+        (([10.0], EI_V, M, 1e7), {"c": -1.0}, r"c must be >= 0 \[N s/m\^2\]"),
         (([0.0], EI_V, M, 0.0), {}, "singular"),
     ],
 )
@@ -331,17 +331,17 @@ def test_nearest_harmonic_sec6_field_case():
 
 
 def test_superharmonic_bad_input():
-    with pytest.raises(ValueError, match="speed must be > 0 m/s"):
+    with pytest.raises(ValueError, match=r"speed must be > 0 \[m/s\]"):
         superharmonic.sleeper_passing_frequency(0.0, 0.6)
-    with pytest.raises(ValueError, match="sleeper_spacing must be > 0 m"):
+    with pytest.raises(ValueError, match=r"sleeper_spacing must be > 0 \[m\]"):
         superharmonic.sleeper_passing_frequency(13.9, -0.6)
-    with pytest.raises(ValueError, match="natural_frequency must be > 0 Hz"):
+    with pytest.raises(ValueError, match=r"natural_frequency must be finite \[Hz\], got nan"):
         superharmonic.nearest_harmonic(math.nan, 13.9, 0.6)
     with pytest.raises(ValueError, match="must have the same length"):
         superharmonic.table(13.9, [0.5, 0.6], [200.0])
     with pytest.raises(ValueError, match="one value per sleeper spacing"):
         superharmonic.table(13.9, [0.5, 0.6], [200.0, 190.0], [208.0])
-    with pytest.raises(ValueError, match="f_max must be > 0 Hz"):
+    with pytest.raises(ValueError, match=r"f_max must be > 0 \[Hz\]"):
         superharmonic.harmonics(13.9, 0.6, 0.0)
 
 

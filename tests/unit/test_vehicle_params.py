@@ -134,11 +134,11 @@ def test_unknown_load_case_lists_known_ones():
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        (dict(mass=-5.0, inertia=(1, 1, 1), cog_height=1.0), "mass must be > 0 kg, got -5.0"),
-        (dict(mass=math.nan, inertia=(1, 1, 1), cog_height=1.0), "mass must be a finite number"),
+        (dict(mass=-5.0, inertia=(1, 1, 1), cog_height=1.0), "mass must be > 0 [kg], got -5.0"),
+        (dict(mass=math.nan, inertia=(1, 1, 1), cog_height=1.0), "mass must be finite [kg], got nan"),
         (dict(mass=1.0, inertia=(1, 1), cog_height=1.0), "inertia must have 3 entries"),
         (dict(mass=1.0, inertia=(1, 0, 1), cog_height=1.0), "inertia Iyy must be > 0"),
-        (dict(mass=1.0, inertia=(1, 1, 1), cog_height=0.0), "cog_height must be > 0 m"),
+        (dict(mass=1.0, inertia=(1, 1, 1), cog_height=0.0), "cog_height must be > 0 [m]"),
     ],
 )
 def test_body_params_reject_bad_values(kwargs, message):
@@ -147,14 +147,14 @@ def test_body_params_reject_bad_values(kwargs, message):
 
 
 def test_suspension_params_reject_bad_values():
-    with pytest.raises(ValueError, match="primary stiffness kz must be > 0 N/m, got -1.0"):
+    with pytest.raises(ValueError, match=r"primary stiffness kz must be > 0 \[N/m\], got -1.0"):
         PrimarySuspensionParams(stiffness=(1e6, 1e6, -1.0), damping=(0, 0, 0), lateral_semi_spacing=1.0)
     with pytest.raises(ValueError, match="primary damping cx must be >= 0"):
         PrimarySuspensionParams(stiffness=(1e6, 1e6, 1e6), damping=(-1, 0, 0), lateral_semi_spacing=1.0)
     good = dataclasses.asdict(btype_guangzhou.SECONDARY)
-    with pytest.raises(ValueError, match="secondary anti_roll_stiffness must be >= 0 N m/rad"):
+    with pytest.raises(ValueError, match=r"secondary anti_roll_stiffness must be >= 0 \[N m/rad\]"):
         SecondarySuspensionParams(**{**good, "anti_roll_stiffness": -2.0})
-    with pytest.raises(ValueError, match="secondary stiffness ky must be a finite number"):
+    with pytest.raises(ValueError, match=r"secondary stiffness ky must be finite \[N/m\], got nan"):
         SecondarySuspensionParams(**{**good, "stiffness": (1e5, math.nan, 1e5)})
 
 
@@ -162,7 +162,7 @@ def test_vehicle_params_reject_inconsistent_geometry():
     p = btype_guangzhou.params()
     with pytest.raises(ValueError, match="bogie_centre_distance must exceed the wheelbase"):
         dataclasses.replace(p, bogie_centre_distance=2.0)
-    with pytest.raises(ValueError, match="wheel_radius must be > 0 m"):
+    with pytest.raises(ValueError, match=r"wheel_radius must be > 0 \[m\]"):
         dataclasses.replace(p, wheel_radius=0.0)
     with pytest.raises(ValueError, match="wheelset cog_height must equal wheel_radius"):
         dataclasses.replace(p, wheel_radius=0.43)

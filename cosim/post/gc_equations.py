@@ -1,6 +1,8 @@
-"""Corrugation growth function G_c(f) of the paper (Sec. 3.1, Eqs. 4-15 and 33) and its sensitivity sweeps.
+"""The corrugation growth function G_c(f) of the paper (Sec. 3.1, Eqs. 4-15 and 33) as pure functions.
 
-Three evaluations of the same model are provided, each a pure function of arrays:
+Three evaluations of the same model are provided, each a pure function of arrays (no files: the
+contact parameters of a run log, the facade `growth` dispatching on its input and the sensitivity
+sweeps of Fig. 3 are in `cosim.post.gc_runs`):
 
 * `growth_general` - the general form G_c = K0 K1 K2 K3 of Eqs. (4)-(6), with K1 from Eqs. (7)-(8),
   K2 from Eq. (9) (or its simplification Eq. 10) and K3 from Eq. (6) (or Eqs. 11-13), from the contact
@@ -74,25 +76,24 @@ Readings of the paper chosen here (and why)
 from __future__ import annotations
 
 import dataclasses
-import logging
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+import quantities as q
+from cosim.post.wear_depth import RAIL_DENSITY, WEAR_COEFFICIENT
+from track_models.params import DEFAULT_TRACK
+
 __all__ = [
-    "WEAR_COEFFICIENT",
-    "RAIL_DENSITY",
     "GROWTH_THRESHOLD",
     "DEFAULT_FREQUENCIES",
     "PAPER_EQ15",
     "ContactParams",
     "HarmonicTrackParams",
     "GrowthResult",
-    "SensitivityResult",
     "creep_force_derivatives",
     "k_factors",
     "growth_general",
@@ -102,19 +103,11 @@ __all__ = [
     "harmonic_receptances",
     "eq33_as_printed",
     "growth_frequency_form",
-    "growth",
-    "contact_parameters_from_run",
-    "track_receptances",
-    "sensitivity",
 ]
 
-logger = logging.getLogger(__name__)
+# The wear coefficient k and the rail density rho of K0 = k / (4 rho) (reading 7) are the wear
+# model's (cosim.post.wear_depth): one value for the wear depth and for G_c.
 
-#: Energy wear coefficient [m^3/J] of Sec. 3.2 (printed 2.103e13: the exponent sign is a typo, see
-#: the module docstring, reading 7).
-WEAR_COEFFICIENT = 2.103e-13
-#: Rail steel density [kg/m^3] (Sec. 3.2, 60 kg/m rail used in China).
-RAIL_DENSITY = 7800.0
 #: G_c above which corrugation "certainly appears" (Sec. 3.1, citing [52]).
 GROWTH_THRESHOLD = 0.01
 #: The paper's frequency range of G_c (Figs. 3 and 6): 10-1000 Hz in 1 Hz steps [Hz].
@@ -124,28 +117,6 @@ PAPER_EQ15 = {"K0QZ": 1.882, "Q_N": 1.344, "Q_A": -3.4923e10, "Q_Y": -8.991e-4, 
 
 _RECEPTANCE_READINGS = ("modulus", "complex")
 _CREEP_READINGS = ("paper", "cubic")
-
-
-def _finite(name: str, value: float, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} must be a number [{unit}], got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite [{unit}], got {value!r}")
-    return value
-
-
-def _positive(name: str, value: float, unit: str) -> float:
-    value = _finite(name, value, unit)
-    if value <= 0:
-        raise ValueError(f"{name} must be > 0 {unit}, got {value!r}")
-    return value
-
-
-def _choice(name: str, value: str, choices: tuple[str, ...]) -> str:
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
-    return value
 
 
 # --------------------------------------------------------------------------------------------------
@@ -192,24 +163,18 @@ class ContactParams:
             ("semi_axis_a", "m"),
             ("semi_axis_b", "m"),
             ("penetration", "m"),
-            ("c22", "-"),
+            ("c22", ""),
             ("shear_modulus", "Pa"),
             ("rolling_radius", "m"),
         ):
-            object.__setattr__(self, name, _positive(name, getattr(self, name), unit))
-        t = _finite("creepage_ratio", self.creepage_ratio, "-")
-        if not 0.0 <= t <= 1.0:
-            raise ValueError(f"creepage_ratio must be within [0, 1] (|C_y| / C_y,max), got {t!r}")
+            object.__setattr__(self, name, q.positive(name, getattr(self, name), unit))
+        # T = |C_y| / C_y,max in [0, 1]; mu in (0, 1]
+        t = q.number("creepage_ratio", self.creepage_ratio, minimum=0.0, maximum=1.0)
         object.__setattr__(self, "creepage_ratio", t)
-        mu = _finite("friction", self.friction, "-")
-        if not 0.0 < mu <= 1.0:
-            raise ValueError(f"friction must be within (0, 1], got {mu!r}")
+        mu = q.number("friction", self.friction, minimum=0.0, strict_minimum=True, maximum=1.0)
         object.__setattr__(self, "friction", mu)
-        if self.creep_force is not None:
-            force = _finite("creep_force", self.creep_force, "N")
-            if force < 0:
-                raise ValueError(f"creep_force must be >= 0 N (a magnitude), got {force!r}")
-            object.__setattr__(self, "creep_force", force)
+        if self.creep_force is not None:  # a magnitude
+            object.__setattr__(self, "creep_force", q.nonnegative("creep_force", self.creep_force, "N"))
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> ContactParams:
@@ -278,7 +243,7 @@ def creep_force_derivatives(
     -------
     (dT_dN [-], dT_dc [N/m], dT_dCy [N])  dT_y/dN, dT_y/dc and dT_y/dC_y.
     """
-    _choice("creep_derivative", creep_derivative, _CREEP_READINGS)
+    q.choice("creep_derivative", creep_derivative, _CREEP_READINGS)
     mu, n, t = contact.friction, contact.normal_force, contact.creepage_ratio
     c, c_max = contact.size, contact.max_creepage
     sign = -1.0  # sgn(C_y) that turns Eq. (7) into Eq. (8)
@@ -338,9 +303,9 @@ def k_factors(
         ``vertical_term`` = (3N/2d)|U_z| (Eq. 10's neglected-vs-1 term, [-]) and
         ``lateral_term`` = (dT_y/dC_y U_y / r_i)^2 (Eq. 12's, [-]).
     """
-    _choice("receptance", receptance, _RECEPTANCE_READINGS)
-    k_vol = _positive("wear_coefficient", wear_coefficient, "m^3/J")
-    rho = _positive("density", density, "kg/m^3")
+    q.choice("receptance", receptance, _RECEPTANCE_READINGS)
+    k_vol = q.positive("wear_coefficient", wear_coefficient, "m^3/J")
+    rho = q.positive("density", density, "kg/m^3")
     u_z = _receptance_values(vertical_receptance, "vertical_receptance", receptance)
     u_y = _receptance_values(lateral_receptance, "lateral_receptance", receptance)
     if u_z.shape != u_y.shape:
@@ -383,32 +348,15 @@ def k_factors(
     }
 
 
-def growth_general(
-    contact: ContactParams,
-    vertical_receptance,
-    lateral_receptance,
-    *,
-    wear_coefficient: float = WEAR_COEFFICIENT,
-    density: float = RAIL_DENSITY,
-    simplified: bool = False,
-    creep_derivative: str = "paper",
-    receptance: str = "modulus",
-) -> np.ndarray:
+def growth_general(contact: ContactParams, vertical_receptance, lateral_receptance, **readings) -> np.ndarray:
     """Corrugation growth G_c = K0 K1 K2 K3 (Eqs. 4-6, 8-13) [-, per vehicle pass].
 
-    Parameters as `k_factors`. Returns G_c over the receptance samples (real; with
-    ``receptance="complex"`` the real part of the complex product, G_c = Re(lambda_k)).
+    Parameters as `k_factors`; `readings` are its keyword options (wear_coefficient, density,
+    simplified, creep_derivative, receptance), with its defaults. Returns G_c over the receptance
+    samples (real; with ``receptance="complex"`` the real part of the complex product,
+    G_c = Re(lambda_k)).
     """
-    k = k_factors(
-        contact,
-        vertical_receptance,
-        lateral_receptance,
-        wear_coefficient=wear_coefficient,
-        density=density,
-        simplified=simplified,
-        creep_derivative=creep_derivative,
-        receptance=receptance,
-    )
+    k = k_factors(contact, vertical_receptance, lateral_receptance, **readings)
     g_c = k["K0"] * k["K1"] * k["K2"] * k["K3"]  # Eq. (5)
     return np.real(g_c).astype(float)
 
@@ -424,13 +372,13 @@ def q_coefficients(
         products K0QZ (the "1.882" of Eq. 15) [m^3.5/N^2], K0QZQY [m^-2], K0QZQrz [m^4/N^2]; the last
         two do not depend on the contact constant G, which cancels from Eq. (14).
     """
-    k_vol = _positive("wear_coefficient", wear_coefficient, "m^3/J")
-    rho = _positive("density", density, "kg/m^3")
+    k_vol = q.positive("wear_coefficient", wear_coefficient, "m^3/J")
+    rho = q.positive("density", density, "kg/m^3")
     mu, t, ms, c22 = contact.friction, contact.creepage_ratio, contact.shear_modulus, contact.c22
     g = contact.contact_constant
     r = contact.rolling_radius
     k0 = rho * k_vol / (4.0 * rho)  # Eq. (6), reading 7
-    q = {
+    coef = {
         "K0": k0,
         "Q_Z": 2.0 / 3.0 * g**1.5,  # Eq. (14)
         "Q_N": 3.0 * mu * t**2 * (3.0 - 2.0 * t),
@@ -438,10 +386,10 @@ def q_coefficients(
         "Q_Y": -mu * ms * c22 * (1.0 - t) ** 2 / r**2 / g**1.5,
         "Q_rz": 3.0 * mu * t / (ms * c22) / g**1.5,
     }
-    q["K0QZ"] = q["K0"] * q["Q_Z"]
-    q["K0QZQY"] = q["K0QZ"] * q["Q_Y"]
-    q["K0QZQrz"] = q["K0QZ"] * q["Q_rz"]
-    return q
+    coef["K0QZ"] = coef["K0"] * coef["Q_Z"]
+    coef["K0QZQY"] = coef["K0QZ"] * coef["Q_Y"]
+    coef["K0QZQrz"] = coef["K0QZ"] * coef["Q_rz"]
+    return coef
 
 
 def _eq14(k0qz, q_n, q_a, q_y, q_rz, n, a, b, u_z, u_y) -> np.ndarray:
@@ -458,17 +406,17 @@ def growth_eq14(
     receptance: str = "modulus",
 ) -> np.ndarray:
     """G_c by Eq. (14) with the coefficients computed from the contact [-] (`receptance`: reading 1)."""
-    _choice("receptance", receptance, _RECEPTANCE_READINGS)
-    q = q_coefficients(contact, wear_coefficient=wear_coefficient, density=density)
+    q.choice("receptance", receptance, _RECEPTANCE_READINGS)
+    coef = q_coefficients(contact, wear_coefficient=wear_coefficient, density=density)
     u_z = _receptance_values(vertical_receptance, "vertical_receptance", receptance)
     u_y = _receptance_values(lateral_receptance, "lateral_receptance", receptance)
     return np.real(
         _eq14(
-            q["K0QZ"],
-            q["Q_N"],
-            q["Q_A"],
-            q["Q_Y"],
-            q["Q_rz"],
+            coef["K0QZ"],
+            coef["Q_N"],
+            coef["Q_A"],
+            coef["Q_Y"],
+            coef["Q_rz"],
             contact.normal_force,
             contact.semi_axis_a,
             contact.semi_axis_b,
@@ -507,19 +455,16 @@ def growth_numerical(
     coefficients : mapping, optional  Replace some of `PAPER_EQ15` (keys K0QZ, Q_N, Q_A, Q_Y, Q_rz).
     receptance : str  "modulus" (default) or "complex" (real part of the complex product), reading 1.
     """
-    _choice("receptance", receptance, _RECEPTANCE_READINGS)
+    q.choice("receptance", receptance, _RECEPTANCE_READINGS)
     c = dict(PAPER_EQ15)
     if coefficients:
         unknown = set(coefficients) - set(c)
         if unknown:
             raise ValueError(f"unknown Eq. (15) coefficient {sorted(unknown)[0]!r}; known: {', '.join(c)}")
         c.update(coefficients)
-    n = np.asarray(normal_force, dtype=float)
-    a = np.asarray(semi_axis_a, dtype=float)
-    b = np.asarray(semi_axis_b, dtype=float)
-    for name, v, unit in (("normal_force", n, "N"), ("semi_axis_a", a, "m"), ("semi_axis_b", b, "m")):
-        if not np.all(np.isfinite(v)) or np.any(v <= 0):
-            raise ValueError(f"{name} must be finite and > 0 {unit}, got {v!r}")
+    n = q.array("normal_force", normal_force, "N", minimum=0.0, strict_minimum=True)
+    a = q.array("semi_axis_a", semi_axis_a, "m", minimum=0.0, strict_minimum=True)
+    b = q.array("semi_axis_b", semi_axis_b, "m", minimum=0.0, strict_minimum=True)
     u_z = _receptance_values(vertical_receptance, "vertical_receptance", receptance)
     u_y = _receptance_values(lateral_receptance, "lateral_receptance", receptance)
     return np.real(_eq14(c["K0QZ"], c["Q_N"], c["Q_A"], c["Q_Y"], c["Q_rz"], n, a, b, u_z, u_y)).astype(float)
@@ -546,6 +491,9 @@ class HarmonicTrackParams:
     loss_factor : float  Rail loss factor eta [-] (E* = E(1 + i eta), Eq. 22), >= 0.
     support : str  "per_length": k* = (k + i c omega)/d_f [N/m^2] (default, reading 8);
         "as_printed": k* = k + i c omega added as Eq. (33) does.
+
+    The support values default to `track_models.params.DEFAULT_TRACK` (the paper's base case); the
+    radius to 300 m, the middle of the paper's Fig. 3 radius sweep.
     """
 
     bending_stiffness_vertical: float
@@ -553,12 +501,12 @@ class HarmonicTrackParams:
     torsional_stiffness: float
     mass_per_length: float
     radius: float = 300.0
-    sleeper_spacing: float = 0.6
-    kz: float = 40e6
-    cz: float = 50e3
-    ky: float = 15e6
-    cy: float = 50e3
-    loss_factor: float = 0.0
+    sleeper_spacing: float = DEFAULT_TRACK.sleeper_spacing
+    kz: float = DEFAULT_TRACK.kz
+    cz: float = DEFAULT_TRACK.cz
+    ky: float = DEFAULT_TRACK.ky
+    cy: float = DEFAULT_TRACK.cy
+    loss_factor: float = DEFAULT_TRACK.loss_factor
     support: str = "per_length"
     odd_term_sign: float = field(default=1.0, repr=False)
 
@@ -571,22 +519,17 @@ class HarmonicTrackParams:
             ("kz", "N/m"),
             ("ky", "N/m"),
         ):
-            object.__setattr__(self, name, _positive(name, getattr(self, name), unit))
+            object.__setattr__(self, name, q.positive(name, getattr(self, name), unit))
         for name, unit in (
             ("torsional_stiffness", "N m^2"),
             ("cz", "N s/m"),
             ("cy", "N s/m"),
-            ("loss_factor", "-"),
+            ("loss_factor", ""),
         ):
-            value = _finite(name, getattr(self, name), unit)
-            if value < 0:
-                raise ValueError(f"{name} must be >= 0 {unit}, got {value!r}")
-            object.__setattr__(self, name, value)
-        radius = float(self.radius)
-        if math.isnan(radius) or radius <= 0:
-            raise ValueError(f"radius must be > 0 m (inf for straight track), got {self.radius!r}")
-        object.__setattr__(self, "radius", radius)
-        _choice("support", self.support, ("per_length", "as_printed"))
+            object.__setattr__(self, name, q.nonnegative(name, getattr(self, name), unit))
+        # inf: straight track
+        object.__setattr__(self, "radius", q.positive("radius", self.radius, "m", allow_inf=True))
+        q.choice("support", self.support, ("per_length", "as_printed"))
 
     @classmethod
     def from_section(cls, section=None, **kwargs) -> HarmonicTrackParams:
@@ -639,12 +582,9 @@ def harmonic_receptances(
     modal_order : int  Space-harmonic order n of Eq. (25) (the "m" of Eq. 33) [-], >= 0.
     position : float  Position x along the rail from a support [m].
     """
-    f = np.asarray(frequencies, dtype=float)
-    if not np.all(np.isfinite(f)) or np.any(f < 0):
-        raise ValueError("frequencies must be finite and >= 0 Hz")
-    if isinstance(modal_order, bool) or not isinstance(modal_order, (int, np.integer)) or modal_order < 0:
-        raise ValueError(f"modal_order must be an integer >= 0, got {modal_order!r}")
-    x = _finite("position", position, "m")
+    f = q.array("frequencies", frequencies, "Hz", minimum=0.0)
+    q.integer("modal_order", modal_order, minimum=0)
+    x = q.finite("position", position, "m")
     omega = 2.0 * math.pi * f
     sigma = 2.0 * math.pi * modal_order / track.sleeper_spacing  # "sigma = 6.28 m/d_f" (Eq. 33)
     eta = 1.0 + 1j * track.loss_factor
@@ -732,7 +672,7 @@ def growth_frequency_form(
     form : str  "eq15" (the paper's Eq. 33: published coefficients), "eq14" (coefficients from the
         contact) or "general" (Eqs. 4-13, options in `growth_options`).
     """
-    _choice("form", form, ("eq15", "eq14", "general"))
+    q.choice("form", form, ("eq15", "eq14", "general"))
     u_z, u_y = harmonic_receptances(frequencies, track, modal_order, position)
     if form == "eq15":
         if isinstance(contact, ContactParams):
@@ -799,7 +739,7 @@ class GrowthResult:
             )
         if not np.all(np.isfinite(g)):
             raise ValueError(f"G_c is not finite at f = {f[~np.isfinite(g)][0]!r} Hz")
-        speed = _positive("speed", speed, "m/s")
+        speed = q.positive("speed", speed, "m/s")
         k = int(np.argmax(g))
         f_primary = float(f[k])
         return cls(
@@ -827,412 +767,3 @@ class GrowthResult:
             "speed_m_s": self.speed,
             "frequency_range_hz": [float(self.frequency[0]), float(self.frequency[-1])],
         }
-
-
-def _resolve_position(position, sleeper_spacing: float) -> float:
-    if position == "midspan":
-        return 0.5 * sleeper_spacing
-    if position == "support":
-        return 0.0
-    return _finite("position", position, "m")
-
-
-def _section_of(name: str):
-    from track_models import sections
-
-    return sections.by_name(name)
-
-
-def track_receptances(
-    frequencies, scenario, position="midspan", loss_factor: float = 0.0, rail: str = "inner"
-) -> tuple[np.ndarray, np.ndarray]:
-    """U_z, U_y of the run's track (track_models.periodic, Eqs. 24-32 corrected) [m/N].
-
-    Parameters
-    ----------
-    frequencies : array  [Hz].
-    scenario : cosim.Scenario  Track section, spacing, fastener parameters and radius.
-    position : "midspan" | "support" | float  Load/response position in the bay [m from a fastener];
-        default mid-span, where the receptance is largest (the wheel passes every position).
-    loss_factor : float  Rail loss factor eta [-].
-    rail : str  "inner" or "outer": radius of that rail's axis R -+ gauge/2 [m].
-    """
-    from track_models import periodic
-
-    track = scenario.track
-    x = _resolve_position(position, track.sleeper_spacing)
-    radius = track.radius
-    if math.isfinite(radius):
-        radius = radius - 0.5 * track.gauge if rail == "inner" else radius + 0.5 * track.gauge
-    common = dict(
-        section=_section_of(track.rail_section),
-        sleeper_spacing=track.sleeper_spacing,
-        kz=track.fastener_kz,
-        cz=track.fastener_cz,
-        ky=track.fastener_ky,
-        cy=track.fastener_cy,
-        radius=radius,
-        loss_factor=loss_factor,
-    )
-    u_z = periodic.receptance(frequencies, x, "vertical", **common)
-    u_y = periodic.receptance(frequencies, x, "lateral", **common)
-    return np.asarray(u_z), np.asarray(u_y)
-
-
-def contact_parameters_from_run(
-    run_h5, wheelset: int = 1, rail: str = "inner", point: int = 0, margin: float = 0.1
-) -> tuple[ContactParams, dict]:
-    """Median contact parameters of one wheel over the steady curve body of a run (G_c input).
-
-    The paper evaluates G_c at "the midpoint of the circular curve" (Sec. 3.3); a single step is noisy
-    (the contact parameters vary over each sleeper bay, Fig. 2), so we take the MEDIAN over the steps
-    at which that wheel's contact lies in the circular curve, excluding `margin` of the curve length at
-    each end (transients after the transition).  T = |C_y|/C_y,max is formed per step (Eq. 7, C22 at
-    that step's a/b from contact.kalker) and clipped to [0, 1] before the median.
-
-    Parameters
-    ----------
-    run_h5 : path  Run log.
-    wheelset : int  1..4 from the front (default the leading one).
-    rail : str  "inner", "outer", "left" or "right".
-    point : int  Contact point (0 tread, 1 flange).
-    margin : float  Fraction of the curve length excluded at each end [-], in [0, 0.5).
-
-    Returns
-    -------
-    (ContactParams, info dict with the side, s-range, step count and the spread of each parameter).
-
-    Raises
-    ------
-    cosim.errors.RunLogError  Bad file, missing dataset, no contact steps in the curve body.
-    ValueError  Straight track with rail "inner"/"outer", bad arguments.
-    """
-    from contact import kalker
-    from cosim.errors import RunLogError
-    from cosim.log import open_run
-    from cosim.post.wear import rail_side
-
-    if not 0.0 <= margin < 0.5:
-        raise ValueError(f"margin must be within [0, 0.5), got {margin!r}")
-    with open_run(run_h5) as run:
-        scenario = run.scenario
-        side = rail_side(scenario, rail)
-        group = f"contact/ws{wheelset}_{side}"
-        data = {
-            name: run.dataset(f"{group}/{name}")
-            for name in (
-                "s",
-                "normal_force",
-                "semi_axis_a",
-                "semi_axis_b",
-                "penetration",
-                "creepage",
-                "creep_force",
-                "rolling_radius",
-            )
-        }
-        path = run.path
-    track = scenario.track
-    start = track.tangent_length + track.transition_length
-    s0, s1 = start + margin * track.curve_length, start + (1.0 - margin) * track.curve_length
-    s = data["s"][:, point]
-    n = data["normal_force"][:, point]
-    mask = (s >= s0) & (s <= s1) & (n > 0)
-    if not np.any(mask):
-        raise RunLogError(
-            f"{path}: {group} point {point} has no contact step in the curve body "
-            f"s = {s0:.1f}..{s1:.1f} m (logged s = {np.min(s):.1f}..{np.max(s):.1f} m)"
-        )
-    n = n[mask]
-    a = data["semi_axis_a"][mask, point]
-    b = data["semi_axis_b"][mask, point]
-    d = data["penetration"][mask, point]
-    c_y = data["creepage"][mask, point, 1]
-    t_y = data["creep_force"][mask, point, 1]
-    r = data["rolling_radius"][mask, point]
-    for name, values in (
-        ("normal_force", n),
-        ("semi_axis_a", a),
-        ("semi_axis_b", b),
-        ("penetration", d),
-        ("creepage", c_y),
-        ("creep_force", t_y),
-        ("rolling_radius", r),
-    ):
-        if not np.all(np.isfinite(values)):
-            raise RunLogError(f"{path}: {group}/{name} has NaN or inf in the curve body")
-    mu = scenario.operation.friction
-    nu = scenario.contact.poisson_ratio
-    ms = scenario.contact.shear_modulus
-    c22 = np.asarray(kalker.coefficients(a / b, nu)[1], dtype=float)
-    c_y_max = 3.0 * mu * n / (ms * a * b * c22)  # Eq. (7)
-    t = np.clip(np.abs(c_y) / c_y_max, 0.0, 1.0)
-    params = ContactParams(
-        normal_force=float(np.median(n)),
-        semi_axis_a=float(np.median(a)),
-        semi_axis_b=float(np.median(b)),
-        penetration=float(np.median(d)),
-        creepage_ratio=float(np.median(t)),
-        friction=mu,
-        c22=float(np.median(c22)),
-        shear_modulus=ms,
-        rolling_radius=float(np.median(r)),
-        creep_force=float(np.median(np.abs(t_y))),
-    )
-    info = {
-        "run": str(path),
-        "wheelset": wheelset,
-        "side": side,
-        "rail": rail,
-        "point": point,
-        "s_range_m": [s0, s1],
-        "steps": int(mask.sum()),
-        "spread_iqr": {
-            name: [float(np.percentile(v, 25)), float(np.percentile(v, 75))]
-            for name, v in (
-                ("normal_force", n),
-                ("semi_axis_a", a),
-                ("semi_axis_b", b),
-                ("creepage_ratio", t),
-            )
-        },
-    }
-    return params, info
-
-
-def growth(
-    source,
-    receptances=None,
-    *,
-    frequencies=None,
-    form: str = "general",
-    simplified: bool = False,
-    creep_derivative: str = "paper",
-    receptance: str = "modulus",
-    speed: float | None = None,
-    wheelset: int = 1,
-    rail: str = "inner",
-    position="midspan",
-    loss_factor: float = 0.0,
-    wear_coefficient: float = WEAR_COEFFICIENT,
-    density: float = RAIL_DENSITY,
-) -> GrowthResult:
-    """Corrugation growth G_c(f) of a run, or of given contact parameters and receptances.
-
-    Parameters
-    ----------
-    source : path to a run log, ContactParams, or a mapping of ContactParams fields.
-        With a run log: the inner-rail (``rail``) leading-wheel (``wheelset``) tread contact, median over
-        the steady curve body (`contact_parameters_from_run`); receptances from
-        `track_models.periodic.receptance` with the run's track (`track_receptances`), speed from the
-        scenario.
-    receptances : (U_z, U_y) arrays [m/N] over `frequencies`, or a callable f -> (U_z, U_y); required
-        unless `source` is a run log.
-    frequencies : array  [Hz]; default 10-1000 Hz in 1 Hz steps.
-    form : str  "general" (Eqs. 4-13), "eq14" or "eq15".
-    simplified, creep_derivative, receptance : readings, see `k_factors`.
-    speed : float  Running speed [m/s] for the wavelength (Eq. 36); default the run's, else 50 km/h
-        (the paper's, Sec. 3.2).
-    wheelset, rail, position, loss_factor : choice of contact and receptance, see above.
-    wear_coefficient : float  k [m^3/J].  density : float  rho [kg/m^3].
-
-    Returns
-    -------
-    GrowthResult
-    """
-    _choice("form", form, ("general", "eq14", "eq15"))
-    f = DEFAULT_FREQUENCIES if frequencies is None else np.asarray(frequencies, dtype=float)
-    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):
-        raise ValueError("frequencies must be a 1-D array of finite frequencies > 0 Hz")
-    info: dict = {}
-    if isinstance(source, (str, Path)):
-        from cosim.log import open_run
-
-        contact, info = contact_parameters_from_run(source, wheelset=wheelset, rail=rail)
-        with open_run(source) as run:
-            scenario = run.scenario
-        if speed is None:
-            speed = scenario.operation.speed
-        if receptances is None:
-            receptances = track_receptances(
-                f,
-                scenario,
-                position=position,
-                loss_factor=loss_factor,
-                rail=rail if rail in ("inner", "outer") else "inner",
-            )
-            info["receptance"] = {
-                "source": "track_models.periodic.receptance",
-                "position": position,
-                "loss_factor": loss_factor,
-            }
-    elif isinstance(source, ContactParams):
-        contact = source
-    elif isinstance(source, Mapping):
-        contact = ContactParams.from_mapping(source)
-    else:
-        raise ValueError(
-            f"source must be a run-log path, ContactParams or a mapping, got {type(source).__name__}"
-        )
-    if receptances is None:
-        raise ValueError("receptances (U_z, U_y) [m/N] are required when source is not a run log")
-    if callable(receptances):
-        receptances = receptances(f)
-    u_z, u_y = (np.asarray(u) for u in receptances)
-    if u_z.shape != f.shape or u_y.shape != f.shape:
-        raise ValueError(
-            f"receptances must have the shape of frequencies {f.shape}, got {u_z.shape} and {u_y.shape}"
-        )
-    speed = 50.0 / 3.6 if speed is None else speed
-    options = dict(wear_coefficient=wear_coefficient, density=density)
-    if form == "general":
-        g = growth_general(
-            contact,
-            u_z,
-            u_y,
-            simplified=simplified,
-            creep_derivative=creep_derivative,
-            receptance=receptance,
-            **options,
-        )
-        label = "general-simplified" if simplified else "general"
-    elif form == "eq14":
-        g = growth_eq14(contact, u_z, u_y, **options)
-        label = "eq14"
-    else:
-        g = growth_numerical(contact.normal_force, contact.semi_axis_a, contact.semi_axis_b, u_z, u_y)
-        label = "eq15"
-    k = k_factors(
-        contact,
-        u_z,
-        u_y,
-        simplified=simplified,
-        creep_derivative=creep_derivative,
-        receptance="modulus",
-        **options,
-    )
-    parameters = {
-        "contact": dataclasses.asdict(contact),
-        "contact_constant": contact.contact_constant,
-        "contact_stiffness_n_per_m": contact.contact_stiffness,
-        "max_creepage": contact.max_creepage,
-        "readings": {
-            "receptance": receptance,
-            "creep_derivative": creep_derivative,
-            "simplified": simplified,
-            "wear_coefficient_m3_per_j": wear_coefficient,
-        },
-        "K0": float(k["K0"]),
-        "K1": float(k["K1"]),
-        "eq10_vertical_term_range": [float(np.min(k["vertical_term"])), float(np.max(k["vertical_term"]))],
-        "eq12_lateral_term_max": float(np.max(k["lateral_term"])),
-        **info,
-    }
-    return GrowthResult.from_curve(f, g, speed, label, parameters)
-
-
-# --------------------------------------------------------------------------------------------------
-# sensitivity (paper Fig. 3)
-
-_SWEEPABLE = {
-    "radius": "radius",
-    "R": "radius",
-    "kz": "kz",
-    "fastener_kz": "kz",
-    "k_z": "kz",
-    "sleeper_spacing": "sleeper_spacing",
-    "d_f": "sleeper_spacing",
-}
-
-
-@dataclass(frozen=True)
-class SensitivityResult:
-    """G_c curves over one swept track parameter (paper Fig. 3).
-
-    Attributes
-    ----------
-    parameter : str  Swept field of HarmonicTrackParams ("radius", "kz" or "sleeper_spacing").
-    values : ndarray  Its values [m, N/m or m].
-    frequency : ndarray  [Hz].
-    growth : ndarray  G_c, shape (len(values), len(frequency)) [-].
-    primary_frequency : ndarray  Frequency of max G_c per value [Hz].
-    max_growth : ndarray  max G_c per value [-].
-    """
-
-    parameter: str
-    values: np.ndarray
-    frequency: np.ndarray
-    growth: np.ndarray
-    primary_frequency: np.ndarray
-    max_growth: np.ndarray
-
-    def as_rows(self) -> list[dict]:
-        return [
-            {self.parameter: float(v), "primary_frequency_hz": float(fp), "max_growth": float(gm)}
-            for v, fp, gm in zip(self.values, self.primary_frequency, self.max_growth, strict=True)
-        ]
-
-
-def sensitivity(
-    parameter: str,
-    values,
-    contact: ContactParams | Mapping[str, float],
-    track: HarmonicTrackParams | None = None,
-    *,
-    frequencies=None,
-    modal_order: int = 0,
-    position: float = 0.0,
-    form: str = "eq15",
-    receptances: Callable[[HarmonicTrackParams, np.ndarray], tuple] | None = None,
-    **growth_options,
-) -> SensitivityResult:
-    """Sweep G_c(f) over R, k_z or d_f (paper Fig. 3, Sec. 3.1.2).
-
-    Parameters
-    ----------
-    parameter : str  "radius" (or "R"), "kz" (or "fastener_kz", "k_z"), "sleeper_spacing" (or "d_f").
-    values : iterable of float  Values of the parameter [m, N/m, m].
-    contact : ContactParams or mapping  Contact parameters (held fixed over the sweep).
-    track : HarmonicTrackParams  Base track; default `HarmonicTrackParams.from_section()` (CHN60,
-        R = 300 m, d_f = 0.6 m, k_z = 40 MN/m).
-    frequencies : array  [Hz], default 10-1000 Hz.
-    modal_order, position, form : see `growth_frequency_form` (Eq. 33).
-    receptances : callable (track, frequencies) -> (U_z, U_y), optional  Replace Eqs. (31)-(32), e.g. by
-        `track_models.periodic.receptance` with the swept parameters.
-    """
-    if parameter not in _SWEEPABLE:
-        raise ValueError(f"parameter must be one of {', '.join(sorted(_SWEEPABLE))}, got {parameter!r}")
-    name = _SWEEPABLE[parameter]
-    track = HarmonicTrackParams.from_section() if track is None else track
-    f = DEFAULT_FREQUENCIES if frequencies is None else np.asarray(frequencies, dtype=float)
-    vals = np.atleast_1d(np.asarray(values, dtype=float))
-    if vals.size == 0:
-        raise ValueError("values must not be empty")
-    curves = []
-    for v in vals:
-        t = dataclasses.replace(track, **{name: float(v)})
-        if receptances is None:
-            curves.append(
-                growth_frequency_form(
-                    f, contact, t, modal_order=modal_order, position=position, form=form, **growth_options
-                )
-            )
-        else:
-            u_z, u_y = receptances(t, f)
-            c = contact if isinstance(contact, ContactParams) else ContactParams.from_mapping(contact)
-            if form == "eq15":
-                curves.append(growth_numerical(c.normal_force, c.semi_axis_a, c.semi_axis_b, u_z, u_y))
-            elif form == "eq14":
-                curves.append(growth_eq14(c, u_z, u_y, **growth_options))
-            else:
-                curves.append(growth_general(c, u_z, u_y, **growth_options))
-    g = np.vstack(curves)
-    k = np.argmax(g, axis=1)
-    return SensitivityResult(
-        parameter=name,
-        values=vals,
-        frequency=f,
-        growth=g,
-        primary_frequency=f[k],
-        max_growth=g[np.arange(vals.size), k],
-    )

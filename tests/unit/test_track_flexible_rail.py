@@ -1,13 +1,13 @@
-"""Flexible rails in the contact (cosim.flexible_rail, cosim.coupling.flexible_contact_kernel), no Exudyn.
+"""Flexible rails in the contact (track_models.flexible_rail, contact.kernels.flexible_contact_kernel).
 
-A single wheelset (the conical stand-in lookup of tests/unit/test_cosim_coupling.py) carrying 60 kN per
-wheel rolls at 50 km/h over two short CHN60 rails on the paper's fasteners (40 MN/m, 50 kN s/m;
-15 MN/m, 50 kN s/m); its vertical motion is integrated here with the trapezoidal rule and a modified
-Newton iteration (mass-only Jacobian, as Exudyn's with the contact outside the Jacobian), the contact
-model being evaluated in every iteration and the rails committed once per converged step -- the
-pattern of cosim.run.  References: the FE static point stiffness of the same DiscreteTrack
-(track_models.discrete), the ModalRail's own prediction (track_models.modal), and the staggered
-coupling that DESIGN Sec. 7 warns against.
+No Exudyn: a single wheelset (the conical stand-in lookup of tests/unit/test_contact_model.py)
+carrying 60 kN per wheel rolls at 50 km/h over two short CHN60 rails on the paper's fasteners
+(40 MN/m, 50 kN s/m; 15 MN/m, 50 kN s/m); its vertical motion is integrated here with the trapezoidal
+rule and a modified Newton iteration (mass-only Jacobian, as Exudyn's with the contact outside the
+Jacobian), the contact model being evaluated in every iteration and the rails committed once per
+converged step -- the pattern of the cosim time loop (cosim.timeloop).  References: the FE static
+point stiffness of the same DiscreteTrack (track_models.discrete), the ModalRail's own prediction
+(track_models.modal), and the staggered coupling that DESIGN Sec. 7 warns against.
 """
 from __future__ import annotations
 
@@ -17,11 +17,12 @@ from functools import cache
 import numpy as np
 import pytest
 
-from cosim import coupling
-from cosim.coupling import ContactModel, CouplingOptions, WheelsetLayout
-from cosim.errors import CosimError
-from cosim.flexible_rail import FlexibleRail, FlexibleRailParams
+from contact.kernels import C_N, NODE_RXYZ
+from contact.model import ContactModel, CouplingOptions, WheelsetLayout
+from contact.tables import contact_tables, track_table
 from track_models.alignment import Alignment
+from track_models.flexible_rail import FlexibleRail, FlexibleRailError, FlexibleRailParams
+from track_models.params import DEFAULT_TRACK
 from track_models.sections import CHN60
 
 R0 = 0.42        # [m] nominal rolling radius
@@ -36,7 +37,7 @@ WHEELSET_MASS = 1539.0  # [kg] B-type motor wheelset (vehicle_models.parameter_s
 
 class ConeLookup:
     """Conical wheel on a rail crown as a stand-in for contact.geometry.WheelRailLookup (as in
-    tests/unit/test_cosim_coupling.py): height_offset = lam dy, contact angle atan(lam), Hertz curvatures
+    tests/unit/test_contact_model.py): height_offset = lam dy, contact angle atan(lam), Hertz curvatures
     A = 1/(2 r0), B = 1/(2 x 0.3 m), no flange point."""
 
     def __init__(self, lam=LAMBDA, r0=R0):
@@ -71,13 +72,13 @@ def _params(**overrides) -> FlexibleRailParams:
 @cache
 def _cone_tables():
     lookup = ConeLookup()
-    return coupling.contact_tables(lookup, lookup, taping_half=TAPING, wheel_radius=R0, rail_offset=TAPING,
-                                   young_modulus=E, poisson_ratio=NU)
+    return contact_tables(lookup, lookup, taping_half=TAPING, wheel_radius=R0, rail_offset=TAPING,
+                          young_modulus=E, poisson_ratio=NU)
 
 
 def _model(rail, iterations=30):
-    track = coupling.track_table(Alignment(200.0, 0.0, 0.0, math.inf), -10.0, 50.0)
-    layout = WheelsetLayout(index=np.arange(6)[None, :], kind=[coupling.NODE_RXYZ],
+    track = track_table(Alignment(200.0, 0.0, 0.0, math.inf), -10.0, 50.0)
+    layout = WheelsetLayout(index=np.arange(6)[None, :], kind=[NODE_RXYZ],
                             axle_local=[(0.0, 0.0, 1.0)], wheel_radius=[R0])
     options = CouplingOptions(time_step=DT, rail_max_iterations=iterations)
     model = ContactModel(layout, _cone_tables(), track, friction=0.35, shear_modulus=G, options=options,
@@ -115,7 +116,7 @@ def _roll(iterations: int, duration: float = 0.1):
             z -= residual / jacobian
         model.commit_step()
         rm = model.rail_motion[0, 0, 0]
-        history.append((t, model.contacts[0, 0, 0, coupling.C_N], rm[2], rm[1], rm[4]))
+        history.append((t, model.contacts[0, 0, 0, C_N], rm[2], rm[1], rm[4]))
     return np.array(history), rail, model
 
 
@@ -139,6 +140,14 @@ def test_rail_radii_follow_the_curve_direction():
     assert _params().rail_radii == (math.inf, math.inf)
 
 
+def test_params_from_track_params():
+    # The support of the rails is a TrackParams: the default one is the paper's base case.
+    p = FlexibleRailParams.from_track(CHN60, DEFAULT_TRACK, "left", s_start=-0.5, s_end=2.0, margin=4.0,
+                                      time_step=DT)
+    assert p == _params()
+    assert p.support == DEFAULT_TRACK
+
+
 def test_rail_covers_the_wheels_path_with_the_margin():
     p = _params(s_start=-20.0, s_end=14.0, margin=10.0)
     # hinged ends at least the margin outside the range, whole bays of d_f
@@ -148,16 +157,16 @@ def test_rail_covers_the_wheels_path_with_the_margin():
 
 
 @pytest.mark.parametrize(("overrides", "match"), [
-    ({"sleeper_spacing": 0.0}, r"sleeper_spacing must be > 0 m, got 0.0"),
-    ({"kz": -40e6}, r"kz must be > 0 N/m, got -40000000.0"),
-    ({"cy": -1.0}, r"cy must be >= 0 N s/m, got -1.0"),
+    ({"sleeper_spacing": 0.0}, r"sleeper_spacing must be > 0 \[m\], got 0.0"),
+    ({"kz": -40e6}, r"kz must be > 0 \[N/m\], got -40000000.0"),
+    ({"cy": -1.0}, r"cy must be >= 0 \[N s/m\], got -1.0"),
     ({"radius": 0.5}, r"radius must exceed half_rail_distance 0.75 m, got 0.5 m"),
     ({"radius": float("nan")}, r"radius must be finite \[m\], got nan"),
-    ({"direction": "up"}, r"direction must be 'left' or 'right', got 'up'"),
+    ({"direction": "up"}, r"direction must be one of 'left', 'right', got 'up'"),
     ({"s_end": -1.0}, r"s_end must exceed s_start, got s_start=-0.5 m, s_end=-1.0 m"),
-    ({"margin": 0.0}, r"margin must be > 0 m, got 0.0"),
-    ({"max_frequency": -5.0}, r"max_frequency must be > 0 Hz, got -5.0"),
-    ({"time_step": 2e-3}, r"time_step must be within \(0, 1e-3\] s, got 0.002"),
+    ({"margin": 0.0}, r"margin must be > 0 \[m\], got 0.0"),
+    ({"max_frequency": -5.0}, r"max_frequency must be > 0 \[Hz\], got -5.0"),
+    ({"time_step": 2e-3}, r"time_step must be <= 0.001 \[s\], got 0.002"),
     ({"section": "CHN60"}, r"section must be a track_models.sections.RailSection, got 'CHN60'"),
 ])
 def test_params_reject_bad_values(overrides, match):
@@ -169,18 +178,18 @@ def test_bad_use_is_refused():
     rail = FlexibleRail(_params(), n_wheelsets=1)
     with pytest.raises(ValueError, match=r"n_wheelsets must be an integer >= 1, got 0"):
         FlexibleRail(_params(), n_wheelsets=0)
-    with pytest.raises(CosimError, match=r"wheel contact at s=30.000 m is outside the flexible rail "
-                                         r"\[-4.50, 6.30\] m"):
+    with pytest.raises(FlexibleRailError, match=r"wheel contact at s=30.000 m is outside the flexible rail "
+                                                 r"\[-4.50, 6.30\] m"):
         rail.begin_step(np.array([[30.0, 30.0]]))
-    with pytest.raises(CosimError, match=r"commit without begin_step"):
+    with pytest.raises(FlexibleRailError, match=r"commit without begin_step"):
         rail.commit(np.zeros((1, 2, 2)))
     rail.begin_step(np.zeros((1, 2)))
-    with pytest.raises(CosimError, match=r"non-finite rail force"):
+    with pytest.raises(FlexibleRailError, match=r"non-finite rail force"):
         rail.commit(np.full((1, 2, 2), np.nan))
     with pytest.raises(ValueError, match=r"time_step 7e-05 s differs from the coupling's 0.0001 s"):
-        layout = WheelsetLayout(index=np.arange(6)[None, :], kind=[coupling.NODE_RXYZ],
+        layout = WheelsetLayout(index=np.arange(6)[None, :], kind=[NODE_RXYZ],
                                 axle_local=[(0.0, 0.0, 1.0)], wheel_radius=[R0])
-        track = coupling.track_table(Alignment(50.0, 0.0, 0.0, math.inf), -5.0, 20.0)
+        track = track_table(Alignment(50.0, 0.0, 0.0, math.inf), -5.0, 20.0)
         ContactModel(layout, _cone_tables(), track, friction=0.35, options=CouplingOptions(time_step=1e-4),
                      rail=rail)
     model = _model(FlexibleRail(_params(), n_wheelsets=1))
@@ -189,7 +198,7 @@ def test_bad_use_is_refused():
         model.new_step()
     with pytest.raises(ValueError, match=r"rail_max_iterations must be an integer >= 1, got 0"):
         CouplingOptions(rail_max_iterations=0)
-    with pytest.raises(ValueError, match=r"rail_tolerance must be > 0, got -1.0"):
+    with pytest.raises(ValueError, match=r"rail_tolerance must be > 0 \[N\], got -1.0"):
         CouplingOptions(rail_tolerance=-1.0)
 
 
@@ -283,7 +292,7 @@ def test_rolling_wheel_deflects_the_rail_by_the_fe_point_compliance():
 def test_implicit_coupling_damps_what_a_staggered_one_sustains():
     implicit, _, _ = _rolled(30)
     # rail_max_iterations = 1: the rail motion the contact sees is predicted with the previous step's
-    # forces (the staggered coupling of DESIGN Sec. 7; cosim.run refuses it as "not converged")
+    # forces (the staggered coupling of DESIGN Sec. 7; cosim.timeloop refuses it: "did not converge")
     staggered, _, model = _rolled(1)
     assert model.rail_statistics["not_converged"] > 0
     tail = slice(-300, None)  # last 21 ms

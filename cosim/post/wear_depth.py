@@ -3,7 +3,9 @@
 Every logged time step of every wheel on the chosen rail removes a volume of rail steel V_j, spread
 over that step's contact patch and accumulated on a uniform grid along the track (default 1 mm, the
 paper's "wear measurement point every 1 mm" at 7e-5 s and 50 km/h).  The result is the wear depth per
-vehicle pass W(x) [m]; the multi-pass superposition of Eq. (35) is in `cosim.post.multipass`.
+vehicle pass W(x) [m]; the multi-pass superposition of Eq. (35) is in `cosim.post.evolution`.
+This module also owns the wear constants of Sec. 3.2 (`WEAR_COEFFICIENT`, `RAIL_DENSITY`), which the
+G_c equations (`cosim.post.gc_equations`, K0 = k / (4 rho)) take from here.
 
 Readings of Eq. (34) chosen here (and why)
 ------------------------------------------
@@ -57,11 +59,13 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from cosim.post.growth import RAIL_DENSITY, WEAR_COEFFICIENT
+import quantities as q
+from cosim.post.sides import rail_side
 
 __all__ = [
+    "WEAR_COEFFICIENT",
+    "RAIL_DENSITY",
     "WearResult",
-    "rail_side",
     "archard_energy_volume",
     "usfd_wear_rate",
     "usfd_volume",
@@ -74,37 +78,18 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
+#: Energy wear coefficient [m^3/J] of Sec. 3.2 (printed 2.103e13: the exponent sign is a typo, see
+#: the module docstring and reading 7 of `cosim.post.gc_equations`).
+WEAR_COEFFICIENT = 2.103e-13
+#: Rail steel density [kg/m^3] (Sec. 3.2, 60 kg/m rail used in China).
+RAIL_DENSITY = 7800.0
+
 DISTRIBUTIONS = ("hertz", "uniform")
 MODELS = ("archard_energy", "usfd")
-RAILS = ("inner", "outer", "left", "right")
 #: USFD regime limits [N/mm^2] (wear_models.txt).
 USFD_MILD_LIMIT = 10.4
 USFD_SEVERE_LIMIT = 77.2
 _COVERAGE_MARGIN = 0.02  # [m] contact point vs wheelset centre along s (yaw x half gauge, flange lead)
-
-
-def rail_side(scenario, rail: str) -> str:
-    """Side ("left"/"right") of `rail` ("inner", "outer", "left", "right") in the scenario's curve.
-
-    DESIGN Sec. 4: a left-hand curve (curvature > 0) has the left rail inner.
-
-    Raises
-    ------
-    ValueError  Unknown rail name, or "inner"/"outer" on straight track.
-    """
-    if rail not in RAILS:
-        raise ValueError(f"rail must be one of {', '.join(RAILS)}, got {rail!r}")
-    if rail in ("left", "right"):
-        return rail
-    track = scenario.track
-    if math.isinf(track.radius):
-        raise ValueError(
-            f"rail {rail!r} is undefined on straight track (radius = inf); use 'left' or 'right'"
-        )
-    inner = "left" if track.direction == "left" else "right"
-    if rail == "inner":
-        return inner
-    return "right" if inner == "left" else "left"
 
 
 def archard_energy_volume(friction_power, duration, wear_coefficient: float = WEAR_COEFFICIENT) -> np.ndarray:
@@ -118,10 +103,9 @@ def archard_energy_volume(friction_power, duration, wear_coefficient: float = WE
     """
     p = np.asarray(friction_power, dtype=float)
     dt = np.asarray(duration, dtype=float)
-    if not (math.isfinite(wear_coefficient) and wear_coefficient > 0):
-        raise ValueError(f"wear_coefficient must be > 0 m^3/J, got {wear_coefficient!r}")
-    _check_finite_nonnegative(p, "friction_power", "W")
-    _check_finite_nonnegative(dt, "duration", "s")
+    q.positive("wear_coefficient", wear_coefficient, "m^3/J")
+    q.array("friction_power", p, "W", minimum=0.0)
+    q.array("duration", dt, "s", minimum=0.0)
     return wear_coefficient * p * dt  # Eq. (34): Delta m / rho = k P Delta t (module docstring)
 
 
@@ -131,8 +115,7 @@ def usfd_wear_rate(tgamma_per_area) -> np.ndarray:
     K = 5.3 x (x < 10.4), 55.0 (10.4 <= x <= 77.2), 61.9 x - 4778.7 (x > 77.2), published
     discontinuity at 77.2 kept; negative values just above 77.2 clipped to 0.
     """
-    x = np.asarray(tgamma_per_area, dtype=float)
-    _check_finite_nonnegative(x, "tgamma_per_area", "N/mm^2")
+    x = q.array("tgamma_per_area", tgamma_per_area, "N/mm^2", minimum=0.0)
     k = np.where(x < USFD_MILD_LIMIT, 5.3 * x, np.where(x <= USFD_SEVERE_LIMIT, 55.0, 61.9 * x - 4778.7))
     return np.maximum(k, 0.0)
 
@@ -148,31 +131,15 @@ def usfd_volume(friction_power, contact_area, speed, duration, density: float = 
     duration : array  Delta t [s], >= 0.
     density : float  rho [kg/m^3], > 0.
     """
-    p = np.asarray(friction_power, dtype=float)
-    area = np.asarray(contact_area, dtype=float)
-    v = np.asarray(speed, dtype=float)
-    dt = np.asarray(duration, dtype=float)
-    _check_finite_nonnegative(p, "friction_power", "W")
-    _check_finite_nonnegative(dt, "duration", "s")
-    if np.any(~np.isfinite(area)) or np.any(area <= 0):
-        raise ValueError("contact_area must be finite and > 0 m^2")
-    if np.any(~np.isfinite(v)) or np.any(v <= 0):
-        raise ValueError("speed must be finite and > 0 m/s")
-    if not (math.isfinite(density) and density > 0):
-        raise ValueError(f"density must be > 0 kg/m^3, got {density!r}")
+    p = q.array("friction_power", friction_power, "W", minimum=0.0)
+    dt = q.array("duration", duration, "s", minimum=0.0)
+    area = q.array("contact_area", contact_area, "m^2", minimum=0.0, strict_minimum=True)
+    v = q.array("speed", speed, "m/s", minimum=0.0, strict_minimum=True)
+    q.positive("density", density, "kg/m^3")
     area_mm2 = area * 1e6
     rate = usfd_wear_rate(p / v / area_mm2)  # [ug / (m mm^2)]
     mass = rate * 1e-9 * area_mm2 * v * dt  # [kg]: per metre rolled per mm^2, over v dt metres
     return mass / density
-
-
-def _check_finite_nonnegative(values: np.ndarray, name: str, unit: str) -> None:
-    if values.size and not np.all(np.isfinite(values)):
-        bad = int(np.flatnonzero(~np.isfinite(values.ravel()))[0])
-        raise ValueError(f"{name} must be finite [{unit}]; element {bad} is {values.ravel()[bad]!r}")
-    if values.size and np.any(values < 0):
-        bad = int(np.flatnonzero(values.ravel() < 0)[0])
-        raise ValueError(f"{name} must be >= 0 {unit}; element {bad} is {values.ravel()[bad]!r}")
 
 
 # --------------------------------------------------------------------------------------------------
@@ -267,8 +234,7 @@ def deposit_wear(
     -------
     ndarray  Depth per cell [m] (cell average), = sum_j V_j (2 a_j / A_j) <w>_cell.
     """
-    if distribution not in DISTRIBUTIONS:
-        raise ValueError(f"distribution must be one of {', '.join(DISTRIBUTIONS)}, got {distribution!r}")
+    q.choice("distribution", distribution, DISTRIBUTIONS)
     x = np.asarray(x, dtype=float)
     if x.ndim != 1 or x.size < 2:
         raise ValueError(f"x must be a 1-D grid of >= 2 cells [m], got shape {x.shape}")
@@ -281,14 +247,13 @@ def deposit_wear(
     ]
     n = arrays[0].size
     names = ("s_start", "s_end", "semi_axis_a", "contact_area", "volume")
-    for name, v in zip(names, arrays, strict=True):
+    units = ("m", "m", "m", "m^2", "m^3")
+    for name, unit, v in zip(names, units, arrays, strict=True):
         if v.size != n:
             raise ValueError(f"{name} has {v.size} entries, s_start has {n}")
-        if not np.all(np.isfinite(v)):
-            raise ValueError(f"{name} must be finite; entry {int(np.flatnonzero(~np.isfinite(v))[0])} is not")
+        q.array(name, v, unit)
     s0, s1, a, area, vol = arrays
-    if np.any(vol < 0):
-        raise ValueError(f"volume must be >= 0 m^3, got {vol[vol < 0][0]!r}")
+    q.array("volume", vol, "m^3", minimum=0.0)
     active = vol > 0
     if np.any(active & ((a <= 0) | (area <= 0))):
         raise ValueError("semi_axis_a and contact_area must be > 0 where the worn volume is > 0")
@@ -419,12 +384,9 @@ def wear(
     """
     from cosim.errors import RunLogError
 
-    if model not in MODELS:
-        raise ValueError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
-    if distribution not in DISTRIBUTIONS:
-        raise ValueError(f"distribution must be one of {', '.join(DISTRIBUTIONS)}, got {distribution!r}")
-    if not (isinstance(grid, (int, float)) and math.isfinite(grid) and grid > 0):
-        raise ValueError(f"grid must be > 0 m, got {grid!r}")
+    q.choice("model", model, MODELS)
+    q.choice("distribution", distribution, DISTRIBUTIONS)
+    q.positive("grid", grid, "m")
     wheelsets = tuple(int(w) for w in wheelsets)
     points = tuple(int(p) for p in points)
     if not wheelsets or any(w not in (1, 2, 3, 4) for w in wheelsets):
@@ -512,19 +474,9 @@ def wear(
 
     covered = (max(s_ws_first) + a_max + _COVERAGE_MARGIN, min(s_ws_last) - a_max - _COVERAGE_MARGIN)
     result = WearResult(
-        x=x,
-        depth=depth,
-        rail=rail,
-        side=side,
-        model=model,
-        distribution=distribution,
-        grid=float(grid),
-        wheelsets=wheelsets,
-        points=points,
-        speed=float(np.mean(speed)),
-        volume=total_volume,
-        energy=total_energy,
-        covered=covered,
+        x=x, depth=depth, rail=rail, side=side, model=model, distribution=distribution, grid=float(grid),
+        wheelsets=wheelsets, points=points, speed=float(np.mean(speed)),
+        volume=total_volume, energy=total_energy, covered=covered,
         metadata={
             "run": str(path),
             "wear_coefficient_m3_per_j": wear_coefficient,

@@ -16,11 +16,11 @@ Model
   tangent and transition parts of the alignment get the circular curve's radius too; the curvature
   terms change the rail receptance by a median 1e-5 and at most 1.6 % at metro radii
   (``track_models.discrete`` docstring), far below the other approximations here.
-* Each rail is reduced to ``DiscreteTrack.modal_model(f_max)`` (modes up to f_max, static correction of
+* Each rail is reduced to ``ModalRail.from_track(track, f_max)`` (modes up to f_max, static correction of
   the truncated modes, and the FULL modal damping matrix: the modal model's author measured diagonal
   modal damping to be wrong by up to ~100 % with the fasteners' dampers, ``track_models.modal``).
 * Rail coordinate of a contact: ``x = s - origin`` with s the wheel's contact arc length ON THE TRACK
-  CENTRE LINE (``cosim.coupling`` C_S, the projection of the wheel's taping-line point).  The reading
+  CENTRE LINE (``contact.kernels`` C_S, the projection of the wheel's taping-line point).  The reading
   chosen: the sleepers are radial and spaced d_f along the centre line, so both rails see exactly the
   paper's sleeper-passing frequency v/d_f (Sec. 4.2).  The rail's own arc length is (1 -/+ b0/R) times
   the centre-line one, so mapping s one to one onto the beam coordinate stretches the inner rail's
@@ -43,8 +43,8 @@ end-of-step response at the wheels' end-of-step positions as an affine function 
 forces ON THE RAIL, u = u_free + G_u F, v = v_free + G_v F, per direction (lateral y | vertical z, which
 are independent blocks of the curved-beam model) with the full 4 x 4 cross-compliance between the four
 wheels on a rail.  Inside every residual evaluation of the vehicle's implicit integrator the contact
-(``cosim.coupling.ContactModel.evaluate``) solves the contact forces together with this relation
-(``cosim.coupling.flexible_contact_kernel``), and ``commit(forces)`` (post-step, once per converged
+(``contact.model.ContactModel.evaluate``) solves the contact forces together with this relation
+(``contact.kernels.flexible_contact_kernel``), and ``commit(forces)`` (post-step, once per converged
 step) advances each rail with ``ModalRail.step`` -- the trapezoidal rule, consistent with the
 prediction.
 
@@ -53,6 +53,11 @@ wheel load is a negative F_z); arrays indexed [wheelset, side (0 left, 1 right),
 1 vertical z)].  The rail's torsion is not loaded: the contact forces act on the beam axis (the
 height offsets between shear centre, fastener and contact point are not modelled, as in the paper's
 beam model, ``track_models.discrete``), and there is no longitudinal rail motion.
+
+The support (spacing, fastener stiffness and damping, radius) is a ``track_models.params.TrackParams``
+(``FlexibleRailParams.support``; ``FlexibleRailParams.from_track`` builds the params from one). This
+module imports nothing above ``track_models``: the contact model sees it only through the rail
+interface; its run-time failures are ``FlexibleRailError``.
 """
 from __future__ import annotations
 
@@ -63,12 +68,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosim.errors import CosimError
+import quantities as q
+from track_models.discrete import DiscreteTrack
+from track_models.modal import ModalRail
+from track_models.params import TrackParams
+from track_models.sections import RailSection
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["FlexibleRailParams", "FlexibleRail", "HALF_RAIL_DISTANCE", "DEFAULT_MARGIN",
-           "DEFAULT_MAX_FREQUENCY"]
+__all__ = ["FlexibleRailParams", "FlexibleRail", "FlexibleRailError", "HALF_RAIL_DISTANCE",
+           "DEFAULT_MARGIN", "DEFAULT_MAX_FREQUENCY"]
 
 #: Half the distance between the two rails' centres b0 [m] (track_models.alignment: rail-centre
 #: distance = gauge + 0.065 m = 1.500 m for standard gauge).
@@ -81,18 +90,13 @@ DEFAULT_MAX_FREQUENCY = 2500.0
 #: the square of the length: modes and mesh dofs both grow with it).
 LONG_RAIL = 150.0
 _DIRECTIONS = ("lateral", "vertical")
+#: Longest time step of the rail integration [s] (as the scenario's solver.time_step).
+MAX_TIME_STEP = 1e-3
 
 
-def _check(name: str, value, unit: str, minimum: float = 0.0, strict: bool = True,
-           allow_inf: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} must be a number [{unit}], got {value!r}")
-    value = float(value)
-    if math.isnan(value) or (math.isinf(value) and not allow_inf):
-        raise ValueError(f"{name} must be finite [{unit}], got {value!r}")
-    if value < minimum or (strict and value == minimum):
-        raise ValueError(f"{name} must be {'>' if strict else '>='} {minimum:g} {unit}, got {value!r}")
-    return value
+class FlexibleRailError(RuntimeError):
+    """The flexible rails cannot go on: a wheel contact outside the rails, a non-finite contact force on
+    them, or a step committed that was not begun."""
 
 
 @dataclass(frozen=True)
@@ -110,6 +114,9 @@ class FlexibleRailParams:
     max_frequency : float  Highest rail mode kept [Hz].
     time_step : float  Integration time step [s].
     half_rail_distance : float  b0, half the distance between the rail centres [m].
+
+    The support fields are checked as a ``TrackParams`` (``support``); ValueError (ParameterError) names
+    the value.
     """
 
     section: object
@@ -128,31 +135,38 @@ class FlexibleRailParams:
     half_rail_distance: float = HALF_RAIL_DISTANCE
 
     def __post_init__(self) -> None:
-        from track_models.sections import RailSection
-
         if not isinstance(self.section, RailSection):
             raise ValueError(f"section must be a track_models.sections.RailSection, got {self.section!r}")
-        _check("sleeper_spacing", self.sleeper_spacing, "m")
-        for name in ("kz", "ky"):
-            _check(name, getattr(self, name), "N/m")
-        for name in ("cz", "cy"):
-            _check(name, getattr(self, name), "N s/m", strict=False)
-        _check("radius", self.radius, "m", allow_inf=True)
-        if self.direction not in ("left", "right"):
-            raise ValueError(f"direction must be 'left' or 'right', got {self.direction!r}")
-        _check("s_start", self.s_start, "m", minimum=-math.inf, strict=False)
-        _check("s_end", self.s_end, "m", minimum=-math.inf, strict=False)
+        support = self.support  # checks spacing, fasteners and radius (TrackParams.__post_init__)
+        q.choice("direction", self.direction, ("left", "right"))
+        q.finite("s_start", self.s_start, "m")
+        q.finite("s_end", self.s_end, "m")
         if not self.s_end > self.s_start:
             raise ValueError(f"s_end must exceed s_start, got s_start={self.s_start!r} m, "
                              f"s_end={self.s_end!r} m")
-        _check("margin", self.margin, "m")
-        _check("max_frequency", self.max_frequency, "Hz")
-        dt = _check("time_step", self.time_step, "s")
-        if dt > 1e-3:
-            raise ValueError(f"time_step must be within (0, 1e-3] s, got {self.time_step!r}")
-        b0 = _check("half_rail_distance", self.half_rail_distance, "m")
-        if not self.radius > b0:
+        q.positive("margin", self.margin, "m")
+        q.positive("max_frequency", self.max_frequency, "Hz")
+        q.number("time_step", self.time_step, "s", minimum=0.0, strict_minimum=True, maximum=MAX_TIME_STEP)
+        b0 = q.positive("half_rail_distance", self.half_rail_distance, "m")
+        if not support.radius > b0:
             raise ValueError(f"radius must exceed half_rail_distance {b0:g} m, got {self.radius!r} m")
+
+    @classmethod
+    def from_track(cls, section: RailSection, track: TrackParams, direction: str, s_start: float,
+                   s_end: float, **options) -> FlexibleRailParams:
+        """The rails on the support `track` (spacing, fasteners, centre-line radius of a TrackParams).
+
+        options : margin, max_frequency, time_step, half_rail_distance (defaults as the fields).
+        """
+        return cls(section=section, sleeper_spacing=track.sleeper_spacing, kz=track.kz, cz=track.cz,
+                   ky=track.ky, cy=track.cy, radius=track.radius, direction=direction, s_start=s_start,
+                   s_end=s_end, **options)
+
+    @property
+    def support(self) -> TrackParams:
+        """The support as a ``TrackParams`` (radius: the track centre line's) [-]."""
+        return TrackParams(sleeper_spacing=self.sleeper_spacing, kz=self.kz, cz=self.cz, ky=self.ky,
+                           cy=self.cy, radius=self.radius)
 
     @property
     def rail_radii(self) -> tuple[float, float]:
@@ -173,10 +187,8 @@ class FlexibleRailParams:
         length = self.s_end - self.s_start + 2.0 * self.margin
         return max(2, int(math.ceil(length / self.sleeper_spacing - 1e-9)))
 
-    def discrete_tracks(self):
+    def discrete_tracks(self) -> tuple[DiscreteTrack, DiscreteTrack]:
         """The two ``track_models.DiscreteTrack`` (left, right) [-]."""
-        from track_models.discrete import DiscreteTrack
-
         return tuple(DiscreteTrack(section=self.section, sleeper_spacing=float(self.sleeper_spacing),
                                    n_bays=self.n_bays, kz=float(self.kz), cz=float(self.cz),
                                    ky=float(self.ky), cy=float(self.cy), radius=radius,
@@ -187,7 +199,7 @@ class FlexibleRailParams:
 class FlexibleRail:
     """Both rails of the track as flexible, discretely supported modal rails (module docstring).
 
-    Implements ``cosim.coupling.RailInterface`` and the step-compliance interface the contact model uses
+    Implements ``contact.model.RailInterface`` and the step-compliance interface the contact model uses
     for the implicit coupling (``step_compliant = True``): ``begin_step``, the arrays ``free`` and
     ``compliance``, and ``commit``.
 
@@ -211,8 +223,7 @@ class FlexibleRail:
     def __init__(self, params: FlexibleRailParams, n_wheelsets: int = 4):
         if not isinstance(params, FlexibleRailParams):
             raise ValueError(f"params must be FlexibleRailParams, got {type(params).__name__}")
-        if isinstance(n_wheelsets, bool) or not isinstance(n_wheelsets, (int, np.integer)) or n_wheelsets < 1:
-            raise ValueError(f"n_wheelsets must be an integer >= 1, got {n_wheelsets!r}")
+        q.integer("n_wheelsets", n_wheelsets, minimum=1)
         self.params = params
         self.n_wheelsets = int(n_wheelsets)
         self.time_step = float(params.time_step)
@@ -222,11 +233,11 @@ class FlexibleRail:
             logger.warning("FlexibleRail: %.0f m rails; memory and mode computation grow with the square of "
                            "the length (~0.1 GB and ~6 s per 60 m rail, ~1 GB per 200 m rail)", self.length)
         f_max = float(params.max_frequency)
-        first = self.tracks[0].modal_model(f_max, static_correction=True, damping="full")
+        first = ModalRail.from_track(self.tracks[0], f_max, static_correction=True, damping="full")
         if self.tracks[1] == self.tracks[0]:  # tangent track: the same rail twice, own integrator state
             second = copy.deepcopy(first)
         else:
-            second = self.tracks[1].modal_model(f_max, static_correction=True, damping="full")
+            second = ModalRail.from_track(self.tracks[1], f_max, static_correction=True, damping="full")
         self.modal = (first, second)
         self.origin = float(params.origin)
         n = self.n_wheelsets
@@ -256,11 +267,11 @@ class FlexibleRail:
         if not (np.all(np.isfinite(x)) and x.min() >= 0.0 and x.max() <= self.length):
             lo, hi = self.s_range
             bad = positions.reshape(-1)[np.argmax(~((x >= 0.0) & (x <= self.length)).reshape(-1))]
-            raise CosimError(f"a wheel contact at s={bad:.3f} m is outside the flexible rail "
-                             f"[{lo:.2f}, {hi:.2f}] m (track.rail_length_margin too small?)")
+            raise FlexibleRailError(f"a wheel contact at s={bad:.3f} m is outside the flexible rail "
+                                    f"[{lo:.2f}, {hi:.2f}] m (track.rail_length_margin too small?)")
         return x
 
-    # -- step-compliance interface (cosim.coupling.ContactModel) ------------------------------------
+    # -- step-compliance interface (contact.model.ContactModel) -------------------------------------
     def begin_step(self, positions) -> None:
         """Predict the end-of-step response at the wheels (fills ``free`` and ``compliance``).
 
@@ -287,9 +298,9 @@ class FlexibleRail:
         """
         f = np.asarray(forces, dtype=float).reshape(self.n_wheelsets, 2, 2)
         if not np.all(np.isfinite(f)):
-            raise CosimError(f"non-finite rail force at the contacts: {f.reshape(-1)}")
+            raise FlexibleRailError(f"non-finite rail force at the contacts: {f.reshape(-1)}")
         if not np.all(np.isfinite(self.positions)):
-            raise CosimError("FlexibleRail.commit without begin_step")
+            raise FlexibleRailError("FlexibleRail.commit without begin_step")
         x = self._coordinates(self.positions)
         for side, rail in enumerate(self.modal):
             response = rail.step(self.time_step, x[:, side], np.ascontiguousarray(f[:, side, :]), "both")

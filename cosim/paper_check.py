@@ -1,4 +1,4 @@
-"""Paper regression table behind `cosim check [RESULTS]`: our numbers against the paper's, row by row.
+"""The paper comparison behind `cosim check [RESULTS]`: which rows, our numbers against the paper's.
 
 Every row names the quantity, where the paper (or the closed form) gives it, the reference value, our
 value, the tolerance and why, and a status:
@@ -11,8 +11,11 @@ value, the tolerance and why, and a status:
   inconsistent with itself, e.g. Table 2's 24 Hz for v/d_f = 23.15 Hz), the Sec. 6 field-case
   harmonics, and quantities fitted by construction.
 
-``CheckReport.passed`` is True when no row FAILs.  Nothing here holds an "our" number: each is computed
-in this module or read from a file, and the row's note names the function or the file.
+``CheckReport.passed`` is True when no row FAILs (the row and report types are `cosim.check_report`).
+Nothing here holds an "our" number: each is computed by a track-model function or read from a results
+file through its reader (``summary.json``: `cosim.files.read_summary`; ``multipass.h5``:
+`cosim.post.multipass_file.open_multipass`) -- this module opens no file itself -- and the row's note
+names the function or the file.
 
 Rows
 ----
@@ -26,7 +29,7 @@ Runs (files in RESULTS, one folder per scenario of `scenarios/radius_R*.toml`):
     G_c primary frequency per radius (Sec. 4.1 / Fig. 6a), max G_c at R = 200 and 1000 m, and -- when
     no multi-pass result exists -- the wear depth after 10,000 vehicles extrapolated linearly from the
     single pass and the primary wear wavelength at R = 200 m;
-    ``RESULTS/<name>/multipass/multipass.h5`` (written by `cosim.post.multipass.multipass`): wear depth
+    ``RESULTS/<name>/multipass/multipass.h5`` (written by `cosim.post.evolution.multipass`): wear depth
     after 10,000 vehicles (Sec. 5 / Fig. 8a), primary wear wavelength (Fig. 8b) and the corrugation
     grade rise from 20,000 to 80,000 vehicles (Fig. 9).  The rail profile at any cumulative number of
     vehicles n is reconstructed exactly from the file (the last stored profile before n minus the
@@ -48,41 +51,31 @@ Readings chosen here (and why)
 
 from __future__ import annotations
 
-import csv
-import io
-import json
 import logging
 import math
-import os
-import tomllib
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from cosim.errors import CosimError
+from cosim.check_report import FAIL, INFO, NOT_RUN, PASS, CheckReport, CheckRow
+from cosim.errors import ResultsError
+from cosim.files import read_summary
+from track_models.params import DEFAULT_TRACK
 
 __all__ = [
-    "STATUSES",
-    "PASS",
-    "FAIL",
-    "NOT_RUN",
-    "INFO",
-    "ResultsError",
-    "CheckRow",
-    "CheckReport",
+    "RadiusCase",
+    "RADIUS_CASES",
+    "PAPER_SPEED",
+    "PAPER_SPACING",
     "check",
     "track_rows",
     "run_rows",
-    "write_report",
-    "RADIUS_CASES",
+    "plot_paper_comparison",
 ]
 
 logger = logging.getLogger(__name__)
-
-PASS, FAIL, NOT_RUN, INFO = "PASS", "FAIL", "NOT RUN", "INFO"
-STATUSES = (PASS, FAIL, NOT_RUN, INFO)
 
 #: The paper's running speed for Sec. 4-5 and Table 2: 50 km/h [m/s].
 PAPER_SPEED = 50.0 / 3.6
@@ -165,186 +158,6 @@ _REASON_WAVELENGTH_BAND = (
 )
 
 
-class ResultsError(CosimError, ValueError):
-    """A results file (summary.json, multipass.h5) is corrupt, incomplete or for another case."""
-
-
-# --------------------------------------------------------------------------------------------------
-# rows and report
-# --------------------------------------------------------------------------------------------------
-def _finite_or_none(value, name: str) -> float | None:
-    if value is None:
-        return None
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number or None, got {value!r}") from exc
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite or None, got {value!r}")
-    return v
-
-
-@dataclass(frozen=True)
-class CheckRow:
-    """One line of the paper regression table.
-
-    Parameters
-    ----------
-    quantity : str  What is compared.
-    source : str  Where the reference value is printed (paper table/figure/equation, or closed form).
-    paper_value : float or None  Reference value [unit] (None: the paper prints none, INFO rows only).
-    unit : str  Unit of paper_value and our_value.
-    our_value : float or None  Our value [unit]; None exactly when the status is NOT RUN.
-    tolerance : str  Tolerance, e.g. "+-5 %", "factor 2".
-    tolerance_reason : str  Why that tolerance.
-    status : str  One of STATUSES.
-    note : str  Which function or file our value comes from, the deviation, caveats.
-    """
-
-    quantity: str
-    source: str
-    paper_value: float | None
-    unit: str
-    our_value: float | None
-    tolerance: str
-    tolerance_reason: str
-    status: str
-    note: str = ""
-
-    def __post_init__(self):
-        if self.status not in STATUSES:
-            raise ValueError(f"status must be one of {', '.join(STATUSES)}, got {self.status!r}")
-        object.__setattr__(self, "paper_value", _finite_or_none(self.paper_value, "paper_value"))
-        object.__setattr__(self, "our_value", _finite_or_none(self.our_value, "our_value"))
-        if (self.status == NOT_RUN) != (self.our_value is None):
-            raise ValueError(
-                f"row {self.quantity!r}: our_value must be None exactly when the status is NOT RUN, "
-                f"got status {self.status!r} with our_value {self.our_value!r}"
-            )
-        if self.status in (PASS, FAIL) and self.paper_value is None:
-            raise ValueError(f"row {self.quantity!r}: a {self.status} row needs a paper_value")
-
-
-_COLUMNS = tuple(f.name for f in CheckRow.__dataclass_fields__.values())
-
-
-def _format_value(value: float | None) -> str:
-    return "—" if value is None else f"{value:.4g}"
-
-
-def _cell(text: str) -> str:
-    return str(text).replace("|", "\\|").replace("\n", " ")
-
-
-@dataclass(frozen=True)
-class CheckReport:
-    """The paper regression table.
-
-    rows : tuple of CheckRow.
-    passed : bool  True when no row FAILs (NOT RUN and INFO rows do not fail); derived from rows.
-    """
-
-    rows: tuple
-    passed: bool = field(init=False)
-
-    def __post_init__(self):
-        rows = tuple(self.rows)
-        for i, row in enumerate(rows):
-            if not isinstance(row, CheckRow):
-                raise ValueError(f"rows[{i}] must be a CheckRow, got {type(row).__name__}")
-        object.__setattr__(self, "rows", rows)
-        object.__setattr__(self, "passed", all(r.status != FAIL for r in rows))
-
-    @property
-    def counts(self) -> dict:
-        """{status: number of rows} for every status."""
-        return {s: sum(r.status == s for r in self.rows) for s in STATUSES}
-
-    def summary_line(self) -> str:
-        """One line: the counts and the verdict."""
-        counts = ", ".join(f"{n} {s}" for s, n in self.counts.items())
-        verdict = "passed" if self.passed else "FAILED"
-        return f"{len(self.rows)} rows: {counts} -> {verdict}"
-
-    def to_markdown(self) -> str:
-        """Markdown table; the tolerance reasons are numbered footnotes below it."""
-        reasons: list[str] = []
-        lines = [
-            "| Quantity | Source | Paper | Ours | Unit | Tolerance | Status | Note |",
-            "|---|---|---:|---:|---|---|---|---|",
-        ]
-        for r in self.rows:
-            if r.tolerance_reason not in reasons:
-                reasons.append(r.tolerance_reason)
-            mark = f" [{reasons.index(r.tolerance_reason) + 1}]"
-            lines.append(
-                "| "
-                + " | ".join(
-                    _cell(c)
-                    for c in (
-                        r.quantity,
-                        r.source,
-                        _format_value(r.paper_value),
-                        _format_value(r.our_value),
-                        r.unit,
-                        r.tolerance + mark,
-                        f"**{r.status}**" if r.status == FAIL else r.status,
-                        r.note,
-                    )
-                )
-                + " |"
-            )
-        lines.append("")
-        lines.append(self.summary_line())
-        lines.append("")
-        lines.append("Tolerance reasons:")
-        lines += [f"[{i + 1}] {reason}" for i, reason in enumerate(reasons)]
-        return "\n".join(lines)
-
-    def to_csv(self) -> str:
-        """CSV text, one line per row, the CheckRow fields as columns (empty for None)."""
-        buffer = io.StringIO()
-        writer = csv.writer(buffer, lineterminator="\n")
-        writer.writerow(_COLUMNS)
-        for r in self.rows:
-            writer.writerow(["" if getattr(r, c) is None else getattr(r, c) for c in _COLUMNS])
-        return buffer.getvalue()
-
-    def to_json(self) -> str:
-        """JSON text: {"passed", "counts", "rows": [row fields]}."""
-        return json.dumps(
-            {"passed": self.passed, "counts": self.counts, "rows": [asdict(r) for r in self.rows]},
-            indent=2,
-        )
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".partial")
-    try:
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
-def write_report(report: CheckReport, out_dir) -> tuple[Path, Path]:
-    """Write ``paper_check.md`` and ``paper_check.csv`` into `out_dir` (created); return their paths.
-
-    Each file is written under a temporary name and renamed, so a failed write leaves no file with the
-    final name.
-    """
-    if not isinstance(report, CheckReport):
-        raise ValueError(f"report must be a CheckReport, got {type(report).__name__}")
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"out_dir must be a folder, got the file {out}")
-    out.mkdir(parents=True, exist_ok=True)
-    md, csv_path = out / "paper_check.md", out / "paper_check.csv"
-    _atomic_write(md, "# Paper regression check\n\n" + report.to_markdown() + "\n")
-    _atomic_write(csv_path, report.to_csv())
-    return md, csv_path
-
-
 # --------------------------------------------------------------------------------------------------
 # comparison helpers (status and the deviation text for the note)
 # --------------------------------------------------------------------------------------------------
@@ -380,6 +193,24 @@ def _join(*parts: str) -> str:
     return "; ".join(p for p in parts if p)
 
 
+def _relative_row(quantity: str, source: str, paper: float, unit: str, ours: float, tolerance: float,
+                  reason: str, origin: str) -> CheckRow:
+    """PASS / FAIL on |ours / paper - 1| <= tolerance (a fraction, shown as +-N %)."""
+    inside, dev = _relative(ours, paper, tolerance)
+    return CheckRow(quantity, source, paper, unit, ours, f"+-{tolerance * 100:g} %", reason, _status(inside),
+                    _join(dev, origin))
+
+
+def _printed_row(quantity: str, source: str, paper: float, unit: str, ours: float, reason: str,
+                 origin: str, mismatch_note: str = "") -> CheckRow:
+    """Our value computed from the paper's own inputs against its printed number, to +-0.5 of the
+    printed unit: a mismatch is the paper's inconsistency (INFO, with `mismatch_note`), not a failure."""
+    inside, dev = _absolute(ours, paper, 0.5, unit)
+    status, why = _consistency_status(inside)
+    return CheckRow(quantity, source, paper, unit, ours, f"+-0.5 {unit}", reason, status,
+                    _join(dev, why, "" if inside else mismatch_note, origin))
+
+
 # --------------------------------------------------------------------------------------------------
 # track rows (no run needed)
 # --------------------------------------------------------------------------------------------------
@@ -389,41 +220,24 @@ def track_rows() -> list[CheckRow]:
     from track_models.sections import CHN60
 
     rows: list[CheckRow] = []
-    d_f, kz = 0.6, 40e6
+    d_f, kz = DEFAULT_TRACK.sleeper_spacing, DEFAULT_TRACK.kz  # the paper's base case
 
-    # Pinned-pinned: (pi/d_f)^2 sqrt(EI/m)/(2 pi) = 1442 Hz for CHN60 at 0.6 m (Euler closed form).
-    f_pp = periodic.pinned_pinned_frequency("vertical", CHN60, d_f, kz=kz)
-    inside, dev = _relative(f_pp, 1442.0, 0.02)
-    rows.append(
-        CheckRow(
-            "vertical pinned-pinned frequency, CHN60, d_f = 0.6 m",
-            "Euler closed form (pi/d_f)^2 sqrt(EI/m)/(2 pi) (issue target; not printed in the paper)",
-            1442.0,
-            "Hz",
-            f_pp,
-            "+-2 %",
-            _REASON_PINNED,
-            _status(inside),
-            _join(dev, "track_models.periodic.pinned_pinned_frequency (kappa = pi band edge), straight"),
-        )
+    # (quantity, source, paper value [Hz], track-model function, tolerance, reason, origin):
+    # pinned-pinned (pi/d_f)^2 sqrt(EI/m)/(2 pi) = 1442 Hz for CHN60 at 0.6 m (Euler closed form), and the
+    # rail-on-pad resonance sqrt(k_z/(m d_f))/(2 pi) = 167 Hz for k_z = 40 MN/m
+    closed_forms = (
+        ("vertical pinned-pinned frequency, CHN60, d_f = 0.6 m",
+         "Euler closed form (pi/d_f)^2 sqrt(EI/m)/(2 pi) (issue target; not printed in the paper)",
+         1442.0, periodic.pinned_pinned_frequency, 0.02, _REASON_PINNED,
+         "track_models.periodic.pinned_pinned_frequency (kappa = pi band edge), straight"),
+        ("vertical rail-on-pad resonance, k_z = 40 MN/m, d_f = 0.6 m",
+         "closed form sqrt(k_z/(m d_f))/(2 pi) (paper Fig. 5 shows the peak, prints no number)",
+         167.0, periodic.rail_on_pad_frequency, 0.05, _REASON_PAD,
+         "track_models.periodic.rail_on_pad_frequency (kappa = 0 band edge), straight"),
     )
-
-    # Rail-on-pad: sqrt(k_z/(m d_f))/(2 pi) = 167 Hz for k_z = 40 MN/m.
-    f_pad = periodic.rail_on_pad_frequency("vertical", CHN60, d_f, kz=kz)
-    inside, dev = _relative(f_pad, 167.0, 0.05)
-    rows.append(
-        CheckRow(
-            "vertical rail-on-pad resonance, k_z = 40 MN/m, d_f = 0.6 m",
-            "closed form sqrt(k_z/(m d_f))/(2 pi) (paper Fig. 5 shows the peak, prints no number)",
-            167.0,
-            "Hz",
-            f_pad,
-            "+-5 %",
-            _REASON_PAD,
-            _status(inside),
-            _join(dev, "track_models.periodic.rail_on_pad_frequency (kappa = 0 band edge), straight"),
-        )
-    )
+    for quantity, source, paper, frequency_of, tolerance, reason, origin in closed_forms:
+        ours = frequency_of("vertical", CHN60, d_f, kz=kz)
+        rows.append(_relative_row(quantity, source, paper, "Hz", ours, tolerance, reason, origin))
 
     # Table 2 natural frequencies with k_z fitted once on the 0.6 m row.
     table2 = studies.table2_check()
@@ -435,75 +249,37 @@ def track_rows() -> list[CheckRow]:
             f"track_models.studies.table2_check: rail-on-pad band edge with the fitted "
             f"k_z = {table2.fitted_kz / 1e6:.1f} MN/m"
         )
+        values = (quantity, source, prediction.paper_frequency, "Hz", prediction.predicted_frequency)
         if spacing == table2.fit_spacing:
-            rows.append(
-                CheckRow(
-                    quantity,
-                    source,
-                    prediction.paper_frequency,
-                    "Hz",
-                    prediction.predicted_frequency,
-                    "fitted",
-                    "the fit target: reproduced by construction, not a test",
-                    INFO,
-                    origin,
-                )
-            )
-            continue
-        inside, dev = _relative(prediction.predicted_frequency, prediction.paper_frequency, 0.05)
-        rows.append(
-            CheckRow(
-                quantity,
-                source,
-                prediction.paper_frequency,
-                "Hz",
-                prediction.predicted_frequency,
-                "+-5 %",
-                _REASON_TABLE2,
-                _status(inside),
-                _join(dev, origin),
-            )
-        )
+            why = "the fit target: reproduced by construction, not a test"
+            rows.append(CheckRow(*values, "fitted", why, INFO, origin))
+        else:
+            rows.append(_relative_row(*values, 0.05, _REASON_TABLE2, origin))
 
     # Table 2 sleeper-passing frequencies v/d_f at 50 km/h.
     for paper_row in superharmonic.PAPER_TABLE2:
         spacing = paper_row.support_spacing
         f_p = superharmonic.sleeper_passing_frequency(superharmonic.PAPER_TABLE2_SPEED, spacing)
-        inside, dev = _absolute(f_p, paper_row.passing_frequency, 0.5, "Hz")
-        status, why = _consistency_status(inside)
         extra = ""
-        if not inside and abs(spacing - 0.6) < 1e-12:
+        if abs(spacing - 0.6) < 1e-12:
             extra = f"v/d_f rounds to {round(f_p):d} Hz, as Sec. 4.2 itself prints ('23 Hz')"
         rows.append(
-            CheckRow(
+            _printed_row(
                 f"sleeper-passing frequency v/d_f, d_f = {spacing:g} m, 50 km/h",
                 "Table 2 (vehicle passing excitation)",
-                paper_row.passing_frequency,
-                "Hz",
-                f_p,
-                "+-0.5 Hz",
-                _REASON_PRINTED_HZ,
-                status,
-                _join(dev, why, extra, "track_models.superharmonic.sleeper_passing_frequency"),
+                paper_row.passing_frequency, "Hz", f_p, _REASON_PRINTED_HZ,
+                "track_models.superharmonic.sleeper_passing_frequency", extra,
             )
         )
 
     # Eq. (36): lambda = v / f of the printed primary frequencies.
     for case in RADIUS_CASES:
         wavelength_mm = PAPER_SPEED / case.primary_frequency * 1e3
-        inside, dev = _absolute(wavelength_mm, case.wavelength_mm, 0.5, "mm")
-        status, why = _consistency_status(inside)
         rows.append(
-            CheckRow(
+            _printed_row(
                 f"corrugation wavelength v/f, R = {case.radius:g} m ({case.primary_frequency:g} Hz)",
-                "Eq. (36)",
-                case.wavelength_mm,
-                "mm",
-                wavelength_mm,
-                "+-0.5 mm",
-                _REASON_PRINTED_MM,
-                status,
-                _join(dev, why, "v/f with v = 50 km/h and the paper's Sec. 4.1 frequency"),
+                "Eq. (36)", case.wavelength_mm, "mm", wavelength_mm, _REASON_PRINTED_MM,
+                "v/f with v = 50 km/h and the paper's Sec. 4.1 frequency",
             )
         )
 
@@ -520,17 +296,8 @@ def _field_case_rows() -> list[CheckRow]:
     info_reason = "Sec. 6 field case: context for the superharmonic argument, not a reproduction target"
     source = "Sec. 6 (60 km/h, d_f = 0.625 m)"
     rows = [
-        CheckRow(
-            "field case sleeper-passing frequency v/d_f",
-            source,
-            26.0,
-            "Hz",
-            f_p,
-            "INFO",
-            info_reason,
-            INFO,
-            f"v/d_f = {f_p:.2f} Hz; the paper prints 26 Hz (truncated)",
-        )
+        CheckRow("field case sleeper-passing frequency v/d_f", source, 26.0, "Hz", f_p, "INFO", info_reason,
+                 INFO, f"v/d_f = {f_p:.2f} Hz; the paper prints 26 Hz (truncated)")
     ]
     for order, paper_harmonic, natural, figure in ((3, 78.0, 75.0, "12a"), (6, 156.0, 160.0, "12b")):
         match = superharmonic.nearest_harmonic(natural, speed, spacing)
@@ -553,58 +320,18 @@ def _field_case_rows() -> list[CheckRow]:
         )
     for frequency, paper_mm in ((80.0, 208.0), (160.0, 104.0)):
         wavelength_mm = speed / frequency * 1e3
-        inside, dev = _absolute(wavelength_mm, paper_mm, 0.5, "mm")
-        status, why = _consistency_status(inside)
         rows.append(
-            CheckRow(
-                f"field case corrugation wavelength v/f at {frequency:g} Hz",
-                "Sec. 6 / Fig. 11b",
-                paper_mm,
-                "mm",
-                wavelength_mm,
-                "+-0.5 mm",
-                _REASON_PRINTED_MM,
-                status,
-                _join(dev, why, "v/f with v = 60 km/h"),
+            _printed_row(
+                f"field case corrugation wavelength v/f at {frequency:g} Hz", "Sec. 6 / Fig. 11b",
+                paper_mm, "mm", wavelength_mm, _REASON_PRINTED_MM, "v/f with v = 60 km/h",
             )
         )
     return rows
 
 
 # --------------------------------------------------------------------------------------------------
-# reading results files
+# results files, through their readers
 # --------------------------------------------------------------------------------------------------
-def _load_summary(path: Path) -> dict | None:
-    """summary.json as a dict, None if absent; ResultsError naming the file if unreadable."""
-    if not path.exists():
-        return None
-    try:
-        data = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ResultsError(f"{path}: not a readable JSON summary ({exc}); rerun `cosim post`") from None
-    if not isinstance(data, Mapping):
-        raise ResultsError(f"{path}: a summary must be a JSON object, got {type(data).__name__}")
-    return dict(data)
-
-
-def _get(data: Mapping, path: Path, *keys):
-    value = data
-    for i, key in enumerate(keys):
-        if not isinstance(value, Mapping) or key not in value:
-            where = ".".join(str(k) for k in keys[: i + 1])
-            raise ResultsError(f"{path}: missing key '{where}' (written by cosim.post.post_run)")
-        value = value[key]
-    return value
-
-
-def _get_number(data: Mapping, path: Path, *keys) -> float:
-    value = _get(data, path, *keys)
-    where = ".".join(str(k) for k in keys)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ResultsError(f"{path}: '{where}' must be a finite number, got {value!r}")
-    return float(value)
-
-
 def _check_case(path: Path, radius: float, speed: float, spacing: float, case: RadiusCase) -> None:
     """The file must be for the paper's case (reading 3 of the module docstring)."""
     for what, ours, paper, unit in (
@@ -634,50 +361,38 @@ class _SinglePass:
 
 
 def _read_single_pass(path: Path, case: RadiusCase) -> _SinglePass | None:
-    summary = _load_summary(path)
-    if summary is None:
+    """What the rows need from summary.json (cosim.files.read_summary), None if the file is absent."""
+    if not path.exists():
         return None
+    summary = read_summary(path)
     _check_case(
         path,
-        _get_number(summary, path, "radius_m"),
-        _get_number(summary, path, "speed_m_s"),
-        _get_number(summary, path, "sleeper_spacing_m"),
+        summary.number("radius_m"),
+        summary.number("speed_m_s"),
+        summary.number("sleeper_spacing_m"),
         case,
     )
-    if _get(summary, path, "growth") is None:
+    growth = summary.get("growth")
+    if growth is None:
         raise ResultsError(f"{path}: 'growth' is null (straight track?), expected the curve's G_c")
-    rails = _get(summary, path, "wear", "rails")
+    rails = summary.get("wear", "rails")
     if not isinstance(rails, Mapping):
         raise ResultsError(f"{path}: 'wear.rails' must be an object, got {type(rails).__name__}")
     inner = [side for side, r in rails.items() if isinstance(r, Mapping) and r.get("rail") == "inner"]
     if len(inner) != 1:
         raise ResultsError(f"{path}: expected exactly one rail labelled 'inner' in wear.rails, got {inner}")
-    eq15 = summary["growth"].get("eq15") if isinstance(summary["growth"], Mapping) else None
+    eq15 = growth.get("eq15") if isinstance(growth, Mapping) else None
     eq15_f = eq15.get("primary_frequency_hz") if isinstance(eq15, Mapping) else None
     return _SinglePass(
         path=path,
-        primary_frequency=_get_number(summary, path, "growth", "general", "primary_frequency_hz"),
-        wavelength=_get_number(summary, path, "growth", "general", "wavelength_m"),
-        max_growth=_get_number(summary, path, "growth", "general", "max_growth"),
+        primary_frequency=summary.number("growth", "general", "primary_frequency_hz"),
+        wavelength=summary.number("growth", "general", "wavelength_m"),
+        max_growth=summary.number("growth", "general", "max_growth"),
         eq15_primary_frequency=float(eq15_f) if isinstance(eq15_f, (int, float)) else None,
         inner_side=inner[0],
-        max_depth_per_vehicle=_get_number(
-            summary, path, "wear", "rails", inner[0], "max_depth_per_vehicle_m"
-        ),
-        spectrum_peak_wavelength=_get_number(
-            summary, path, "wear", "rails", inner[0], "spectrum_peak_wavelength_m"
-        ),
+        max_depth_per_vehicle=summary.number("wear", "rails", inner[0], "max_depth_per_vehicle_m"),
+        spectrum_peak_wavelength=summary.number("wear", "rails", inner[0], "spectrum_peak_wavelength_m"),
     )
-
-
-def _profile_at(h5, keys: list[str], side: str, n: int, path: Path, use_stored: bool = True):
-    """`cosim.post.multipass.profile_at` with its errors as ResultsError naming the file."""
-    from cosim.post.multipass import profile_at
-
-    try:
-        return profile_at(h5, keys, side, n, use_stored)
-    except ValueError as exc:
-        raise ResultsError(f"{path}: {exc}") from None
 
 
 @dataclass(frozen=True)
@@ -695,53 +410,42 @@ class _Multipass:
     cg_last: tuple | None = None  # (vehicles, CG [dB]) at the last stored update
 
 
+
 def _read_multipass(path: Path, case: RadiusCase) -> _Multipass | None:
     """multipass.h5, or where it is absent the multipass.incomplete.h5 of a run that stopped early
-    (its updates are genuine up to where it stopped; rows needing more vehicles stay NOT RUN)."""
+    (its updates are genuine up to where it stopped; rows needing more vehicles stay NOT RUN); read
+    through `cosim.post.multipass_file.open_multipass`."""
     incomplete = path.with_name("multipass.incomplete.h5")
     if not path.exists():
         if not incomplete.exists():
             return None
         path = incomplete
-    import h5py
-
+    from cosim.post.multipass_file import open_multipass
+    from cosim.post.sides import rail_side
     from cosim.post.spectra import corrugation_grade, spectrum
-    from cosim.post.wear import rail_side
-    from cosim.scenario import Scenario
 
     try:
-        with h5py.File(path, "r") as h5:
-            keys = sorted(h5["passes"], key=int)
-            if not keys:
-                raise ResultsError(f"{path}: no passes stored")
-            try:
-                scenario = Scenario.from_dict(
-                    tomllib.loads(str(h5.attrs["scenario_toml"])), source=f"{path} (scenario_toml)"
-                )
-            except (KeyError, tomllib.TOMLDecodeError, ValueError) as exc:
-                raise ResultsError(
-                    f"{path}: attribute scenario_toml is not a valid scenario ({exc})"
-                ) from None
+        with open_multipass(path) as result_file:
+            scenario = result_file.scenario
             _check_case(
                 path, scenario.track.radius, scenario.operation.speed, scenario.track.sleeper_spacing, case
             )
+            totals, added = result_file.pass_vehicles()
             previous = 0
-            for k in keys:
-                attrs = h5["passes"][k].attrs
-                cumulative, vehicles = int(attrs["cumulative_vehicles"]), int(attrs["vehicles"])
+            for k, cumulative, vehicles in zip(result_file.keys, totals, added, strict=True):
                 if cumulative - previous != vehicles:
                     raise ResultsError(
                         f"{path}: pass {k} adds {vehicles} vehicles but its cumulative count goes "
                         f"from {previous} to {cumulative}"
                     )
                 previous = cumulative
-            s = h5["grid/s"][...]
-            lo, hi = (float(v) for v in h5.attrs["spectrum_range_m"])
+            s = result_file.s
+            lo, hi = result_file.spectrum_range
             keep = (s >= lo) & (s <= hi)
             side = rail_side(scenario, "inner")
             speed = scenario.operation.speed
-            z0 = _profile_at(h5, keys, side, 0, path)
-            z_wear = _profile_at(h5, keys, side, WEAR_VEHICLES, path)
+            z0 = result_file.profile_at(side, 0)
+            z_wear = result_file.profile_at(side, WEAR_VEHICLES)
             depth = wavelength = None
             if z_wear is not None:
                 worn = (z0 - z_wear)[keep]  # W = z_r(0) - z_r(n), positive into the rail
@@ -749,7 +453,7 @@ def _read_multipass(path: Path, case: RadiusCase) -> _Multipass | None:
                 wavelength = spectrum(s[keep], worn).peak()[0]
             cg = {}
             for n in CG_VEHICLES:
-                z = _profile_at(h5, keys, side, n, path)
+                z = result_file.profile_at(side, n)
                 if z is not None:
                     try:
                         cg[n] = corrugation_grade(s[keep], z[keep], CG_FREQUENCY, speed)
@@ -758,28 +462,23 @@ def _read_multipass(path: Path, case: RadiusCase) -> _Multipass | None:
                             f"{path}: the CG band at {CG_FREQUENCY:g} Hz cannot be evaluated on the "
                             f"spectrum range {lo:g}..{hi:g} m ({exc})"
                         ) from None
-            stopped_by = str(h5.attrs.get("stopped_by", ""))
+            stopped_by = result_file.stopped_by
             if path == incomplete and not stopped_by:
                 stopped_by = "unknown cause"
-            z_last = _profile_at(h5, keys, side, previous, path)
+            z_last = result_file.profile_at(side, previous)
             cg_last = None
             if z_last is not None:
                 cg_last = (previous, corrugation_grade(s[keep], z_last[keep], CG_FREQUENCY, speed))
             return _Multipass(
-                path=path,
-                max_vehicles=previous,
-                n_simulations=int(h5.attrs.get("n_simulations", -1)),
-                inner_side=side,
-                wear_depth_10k=depth,
-                wear_wavelength_10k=wavelength,
-                cg=cg,
-                stopped_by=stopped_by,
-                cg_last=cg_last,
+                path=path, max_vehicles=previous, n_simulations=result_file.n_simulations, inner_side=side,
+                wear_depth_10k=depth, wear_wavelength_10k=wavelength, cg=cg,
+                stopped_by=stopped_by, cg_last=cg_last,
             )
     except ResultsError:
         raise
     except (OSError, KeyError, ValueError, TypeError) as exc:
-        raise ResultsError(f"{path}: not a readable multipass result ({type(exc).__name__}: {exc})") from None
+        why = f"{type(exc).__name__}: {exc}"
+        raise ResultsError(f"{path}: not a readable multi-pass result ({why})") from None
 
 
 # --------------------------------------------------------------------------------------------------
@@ -801,109 +500,52 @@ def run_rows(results_dir="results") -> list[CheckRow]:
     results = Path(results_dir)
     if results.exists() and not results.is_dir():
         raise ValueError(f"results_dir must be a folder, got the file {results}")
-    rows: list[CheckRow] = []
     single = {c.name: _read_single_pass(results / c.name / "summary.json", c) for c in RADIUS_CASES}
     multi = {
         c.name: _read_multipass(results / c.name / "multipass" / "multipass.h5", c)
         for c in RADIUS_CASES
         if c.wear_depth_10k_mm is not None
     }
-
-    for case in RADIUS_CASES:
-        sp = single[case.name]
-        quantity = f"G_c primary frequency, R = {case.radius:g} m"
-        source = "Sec. 4.1 / Fig. 6a"
-        if sp is None:
-            rows.append(
-                CheckRow(
-                    quantity,
-                    source,
-                    case.primary_frequency,
-                    "Hz",
-                    None,
-                    "+-5 %",
-                    _REASON_GC_FREQUENCY,
-                    NOT_RUN,
-                    f"{results / case.name / 'summary.json'} absent: run {_run_command(case)}",
-                )
-            )
-        else:
-            inside, dev = _relative(sp.primary_frequency, case.primary_frequency, 0.05)
-            eq15 = (
-                ""
-                if sp.eq15_primary_frequency is None
-                else f"Eq. (15) form: {sp.eq15_primary_frequency:g} Hz"
-            )
-            rows.append(
-                CheckRow(
-                    quantity,
-                    source,
-                    case.primary_frequency,
-                    "Hz",
-                    sp.primary_frequency,
-                    "+-5 %",
-                    _REASON_GC_FREQUENCY,
-                    _status(inside),
-                    _join(
-                        dev,
-                        f"lambda = {sp.wavelength * 1e3:.1f} mm (Eq. 36: {case.wavelength_mm:g} mm)",
-                        eq15,
-                        f"{sp.path}: growth.general.primary_frequency_hz",
-                    ),
-                )
-            )
-
-    for case in RADIUS_CASES:
-        if case.max_growth is None:
-            continue
-        sp = single[case.name]
-        quantity = f"max G_c, R = {case.radius:g} m"
-        tolerance = "|log10(ours/paper)| <= 1"
-        if sp is None:
-            rows.append(
-                CheckRow(
-                    quantity,
-                    "Sec. 4.1 / Fig. 6a",
-                    case.max_growth,
-                    "-",
-                    None,
-                    tolerance,
-                    _REASON_GC_MAX,
-                    NOT_RUN,
-                    f"{results / case.name / 'summary.json'} absent: run {_run_command(case)}",
-                )
-            )
-            continue
-        inside, dev = _factor(sp.max_growth, case.max_growth, 10.0)
-        rows.append(
-            CheckRow(
-                quantity,
-                "Sec. 4.1 / Fig. 6a",
-                case.max_growth,
-                "-",
-                sp.max_growth,
-                tolerance,
-                _REASON_GC_MAX,
-                _status(inside),
-                _join(dev, f"{sp.path}: growth.general.max_growth"),
-            )
-        )
-
-    for case in RADIUS_CASES:
-        if case.wear_depth_10k_mm is None:
-            continue
-        rows.append(_wear_row(case, single[case.name], multi[case.name], results))
-
-    for case in RADIUS_CASES:
-        if case.cg_rise_db is None:
-            continue
-        rows.append(_cg_row(case, single[case.name], multi[case.name], results))
-
-    for case in RADIUS_CASES:
-        if case.wear_wavelength_mm is None:
-            continue
-        rows.append(_wear_wavelength_row(case, single[case.name], multi[case.name], results))
+    rows = [_gc_frequency_row(case, single[case.name], results) for case in RADIUS_CASES]
+    rows += [_gc_max_row(case, single[case.name], results) for case in RADIUS_CASES
+             if case.max_growth is not None]
+    rows += [_wear_row(case, single[case.name], multi[case.name], results) for case in RADIUS_CASES
+             if case.wear_depth_10k_mm is not None]
+    rows += [_cg_row(case, single[case.name], multi[case.name], results) for case in RADIUS_CASES
+             if case.cg_rise_db is not None]
+    rows += [_wear_wavelength_row(case, single[case.name], multi[case.name], results) for case in RADIUS_CASES
+             if case.wear_wavelength_mm is not None]
     return rows
+
+
+def _summary_absent(case: RadiusCase, results: Path) -> str:
+    return f"{results / case.name / 'summary.json'} absent: run {_run_command(case)}"
+
+
+def _gc_frequency_row(case: RadiusCase, sp: _SinglePass | None, results: Path) -> CheckRow:
+    quantity = f"G_c primary frequency, R = {case.radius:g} m"
+    args = (quantity, "Sec. 4.1 / Fig. 6a", case.primary_frequency, "Hz")
+    if sp is None:
+        return CheckRow(*args, None, "+-5 %", _REASON_GC_FREQUENCY, NOT_RUN, _summary_absent(case, results))
+    inside, dev = _relative(sp.primary_frequency, case.primary_frequency, 0.05)
+    eq15 = "" if sp.eq15_primary_frequency is None else f"Eq. (15) form: {sp.eq15_primary_frequency:g} Hz"
+    note = _join(
+        dev,
+        f"lambda = {sp.wavelength * 1e3:.1f} mm (Eq. 36: {case.wavelength_mm:g} mm)",
+        eq15,
+        f"{sp.path}: growth.general.primary_frequency_hz",
+    )
+    return CheckRow(*args, sp.primary_frequency, "+-5 %", _REASON_GC_FREQUENCY, _status(inside), note)
+
+
+def _gc_max_row(case: RadiusCase, sp: _SinglePass | None, results: Path) -> CheckRow:
+    args = (f"max G_c, R = {case.radius:g} m", "Sec. 4.1 / Fig. 6a", case.max_growth, "-")
+    tolerance = "|log10(ours/paper)| <= 1"
+    if sp is None:
+        return CheckRow(*args, None, tolerance, _REASON_GC_MAX, NOT_RUN, _summary_absent(case, results))
+    inside, dev = _factor(sp.max_growth, case.max_growth, 10.0)
+    note = _join(dev, f"{sp.path}: growth.general.max_growth")
+    return CheckRow(*args, sp.max_growth, tolerance, _REASON_GC_MAX, _status(inside), note)
 
 
 def _wear_row(case: RadiusCase, sp: _SinglePass | None, mp: _Multipass | None, results: Path) -> CheckRow:
@@ -935,7 +577,7 @@ def _wear_row(case: RadiusCase, sp: _SinglePass | None, mp: _Multipass | None, r
         "factor 2",
         _REASON_WEAR,
         NOT_RUN,
-        _join(reached, f"{results / case.name / 'summary.json'} absent: run {_run_command(case)}"),
+        _join(reached, _summary_absent(case, results)),
     )
 
 
@@ -1010,7 +652,7 @@ def _wear_wavelength_row(
         tolerance,
         _REASON_WAVELENGTH_BAND,
         NOT_RUN,
-        f"{results / case.name / 'summary.json'} absent: run {_run_command(case)}",
+        _summary_absent(case, results),
     )
 
 
@@ -1055,21 +697,19 @@ def plot_paper_comparison(results_dir, path) -> Path | None:
     ``multipass.incomplete.h5``), the paper's Fig. 9 values at 20,000 and 80,000 vehicles as squares.
     Returns the figure's path, or None when the results folder holds none of these files.
     """
-    import h5py
-
+    from cosim.files import GROWTH_TABLE, read_growth_table
     from cosim.post.figures import plot_comparison
-    from cosim.post.multipass import read_multipass
-    from cosim.post.wear import rail_side
-    from cosim.scenario import Scenario
+    from cosim.post.multipass_file import open_multipass
+    from cosim.post.sides import rail_side
 
     results = Path(results_dir)
     growth, grades = [], []
     for case in RADIUS_CASES:
         label = f"R = {case.radius:g} m"
-        table = results / case.name / "table_growth.csv"
+        table = results / case.name / GROWTH_TABLE
         curve = None
         if table.exists():
-            data = np.genfromtxt(table, delimiter=",", names=True)
+            data = read_growth_table(table)
             curve = (data["frequency_hz"], data["g_c_general"])
         growth.append((label, curve, case.primary_frequency))
         if case.cg_20k_db is None:
@@ -1079,9 +719,9 @@ def plot_paper_comparison(results_dir, path) -> Path | None:
                       if p.exists()), None)
         ours = None
         if found is not None:
-            with h5py.File(found, "r") as h5:
-                scenario = Scenario.from_dict(tomllib.loads(str(h5.attrs["scenario_toml"])))
-            result = read_multipass(found)
+            with open_multipass(found) as result_file:
+                scenario = result_file.scenario
+                result = result_file.result()
             inner = rail_side(scenario, "inner")
             cg = result.corrugation_grade(scenario.operation.speed / CG_FREQUENCY, inner)
             tag = "" if found.name == "multipass.h5" else " (incomplete)"

@@ -1,4 +1,4 @@
-"""Unit tests of the wheel-rail contact kinematics and forces (cosim.coupling) and the run-time checks.
+"""Unit tests of the wheel-rail contact kinematics and forces (contact.model) and the run-time checks.
 
 The closed-form checks use a CONICAL stand-in lookup (defined here, test-only): a cone of conicity
 lam on a rail crown, for which the lookup is exact: height_offset = lam dy (touching the crown at a
@@ -15,34 +15,41 @@ import numpy as np
 import pytest
 
 from contact import hertz
-from cosim import coupling
-from cosim.coupling import (
+from contact.kernels import (
+    C_A,
+    C_ANGLE,
+    C_B,
+    C_DELTA_V,
+    C_DY,
     C_ETA,
     C_FX,
     C_FY,
     C_GX,
+    C_GY,
     C_GZ,
     C_MZ,
     C_N,
     C_PHI,
     C_PX,
     C_PZ,
+    C_TX,
     C_TY,
     C_TZ,
     C_XI,
-    ContactModel,
-    CouplingOptions,
-    WheelsetLayout,
+    NODE_ROTATION_VECTOR,
+    NODE_RXYZ,
+    W_LATERAL,
+    W_ROLL,
+    W_S,
+    W_YAW,
+    track_point,
 )
+from contact.model import ContactModel, CouplingOptions, WheelsetLayout
+from contact.tables import G_ANGLE, G_HEIGHT, G_SLOPE, build_contact_tables, contact_tables, track_table
+from cosim.assembly import SpeedControllerParams
+from cosim.curving import design_cant
 from cosim.errors import ContactLossError, CosimError, DerailmentError
-from cosim.run import (
-    SafetyLimits,
-    SpeedControllerParams,
-    airborne_steps,
-    check_contacts,
-    design_cant,
-    nadal_limit,
-)
+from cosim.safety import SafetyLimits, airborne_steps, check_contacts, nadal_limit
 from track_models.alignment import Alignment
 
 R0 = 0.42        # [m] nominal rolling radius
@@ -75,17 +82,17 @@ class ConeLookup:
 @pytest.fixture(scope="module")
 def cone_tables():
     lookup = ConeLookup()
-    return coupling.contact_tables(lookup, lookup, taping_half=TAPING, wheel_radius=R0, rail_offset=TAPING,
-                                   young_modulus=E, poisson_ratio=NU)
+    return contact_tables(lookup, lookup, taping_half=TAPING, wheel_radius=R0, rail_offset=TAPING,
+                          young_modulus=E, poisson_ratio=NU)
 
 
 def _straight_track():
-    return coupling.track_table(Alignment(200.0, 0.0, 0.0, math.inf), -10.0, 50.0)
+    return track_table(Alignment(200.0, 0.0, 0.0, math.inf), -10.0, 50.0)
 
 
-def _model(tables, track=None, kind=coupling.NODE_RXYZ, options=None, friction=0.35, profile=None,
+def _model(tables, track=None, kind=NODE_RXYZ, options=None, friction=0.35, profile=None,
            damping=0.0):
-    axle = (0.0, 0.0, 1.0) if kind == coupling.NODE_RXYZ else (0.0, 1.0, 0.0)
+    axle = (0.0, 0.0, 1.0) if kind == NODE_RXYZ else (0.0, 1.0, 0.0)
     layout = WheelsetLayout(index=np.arange(6)[None, :], kind=[kind], axle_local=[axle], wheel_radius=[R0])
     model = ContactModel(layout, tables, track or _straight_track(), friction=friction, shear_modulus=G,
                          options=options, rail_vertical_profile=profile, normal_damping=damping)
@@ -116,10 +123,10 @@ def _static_height(tables, load):
 # ------------------------------------------------------------------------------------------------
 def test_track_point_matches_alignment_on_clothoid_and_curve():
     alignment = Alignment(10.0, 40.0, 60.0, 300.0, cant=0.1)
-    track = coupling.track_table(alignment, -5.0, 120.0)
+    track = track_table(alignment, -5.0, 120.0)
     s = np.linspace(-4.0, 119.0, 997)
     out = np.empty(5)
-    got = np.array([(coupling.track_point(track.data, track.s0, track.ds, v, out), out.copy())[1] for v in s])
+    got = np.array([(track_point(track.data, track.s0, track.ds, v, out), out.copy())[1] for v in s])
     xy = alignment.position(s)
     # Cubic Hermite on a 5 mm grid: position error ~ ds^4 |p''''| / 384, far below 1 um; 1e-7 m leaves
     # room for the clothoid's curvature kink at the transition ends.
@@ -132,8 +139,8 @@ def test_track_point_matches_alignment_on_clothoid_and_curve():
 
 def test_wheelset_offset_measured_in_the_canted_track_frame(cone_tables):
     alignment = Alignment(0.0, 0.0, 100.0, 300.0, cant=0.1)
-    track = coupling.track_table(alignment, -10.0, 110.0)
-    model = _model(cone_tables, track=track, kind=coupling.NODE_ROTATION_VECTOR)
+    track = track_table(alignment, -10.0, 110.0)
+    model = _model(cone_tables, track=track, kind=NODE_ROTATION_VECTOR)
     s_star, offset = 40.0, 0.004
     origin, frame = alignment.frame(np.array(s_star))
     centre = origin + offset * frame[:, 1] + (R0 + 2e-4) * frame[:, 2]
@@ -142,10 +149,10 @@ def test_wheelset_offset_measured_in_the_canted_track_frame(cone_tables):
     model.initialise_arc_lengths([s_star - 0.3])
     model.evaluate(np.zeros(6), np.zeros(6), qref)
     # the wheelset frame is the track frame: zero yaw and roll, lateral = the imposed offset
-    assert model.wheelsets[0, coupling.W_S] == pytest.approx(s_star, abs=1e-9)
-    assert model.wheelsets[0, coupling.W_LATERAL] == pytest.approx(offset, abs=1e-9)
-    assert model.wheelsets[0, coupling.W_YAW] == pytest.approx(0.0, abs=1e-9)
-    assert model.wheelsets[0, coupling.W_ROLL] == pytest.approx(0.0, abs=1e-9)
+    assert model.wheelsets[0, W_S] == pytest.approx(s_star, abs=1e-9)
+    assert model.wheelsets[0, W_LATERAL] == pytest.approx(offset, abs=1e-9)
+    assert model.wheelsets[0, W_YAW] == pytest.approx(0.0, abs=1e-9)
+    assert model.wheelsets[0, W_ROLL] == pytest.approx(0.0, abs=1e-9)
 
 
 def _rotation_vector(matrix):
@@ -169,8 +176,8 @@ def test_centred_wheelset_normal_force_is_hertz(cone_tables):
     expected = hertz.from_penetration(A_CURV, B_CURV, delta_v * math.cos(gamma), E, NU)
     for side in range(2):
         assert model.contacts[0, side, 0, C_N] == pytest.approx(expected.normal_force, rel=1e-9)
-        assert model.contacts[0, side, 0, coupling.C_A] == pytest.approx(expected.a, rel=1e-9)
-        assert model.contacts[0, side, 0, coupling.C_B] == pytest.approx(expected.b, rel=1e-9)
+        assert model.contacts[0, side, 0, C_A] == pytest.approx(expected.a, rel=1e-9)
+        assert model.contacts[0, side, 0, C_B] == pytest.approx(expected.b, rel=1e-9)
     # no flange point in the cone lookup
     assert np.all(model.contacts[0, :, 1, C_N] == 0.0)
     # lateral components cancel by symmetry; vertical = N cos(gamma) + sigma sin(gamma) F_y per wheel
@@ -199,7 +206,7 @@ def test_separated_wheel_has_no_force(cone_tables):
     model.evaluate(q, qd, qref)
     assert np.all(model.contacts[..., C_N] == 0.0)
     assert np.all(model.generalized == 0.0)
-    assert model.contacts[0, 0, 0, coupling.C_DELTA_V] == pytest.approx(-1e-4, rel=1e-9)
+    assert model.contacts[0, 0, 0, C_DELTA_V] == pytest.approx(-1e-4, rel=1e-9)
 
 
 def test_rail_vertical_profile_raises_the_contact(cone_tables):
@@ -211,7 +218,7 @@ def test_rail_vertical_profile_raises_the_contact(cone_tables):
     flat.evaluate(q, qd, qref)
     raised.evaluate(q, qd, qref)
     # z_r positive up: the left rail 10 um higher means 10 um more vertical approach there only
-    dv = coupling.C_DELTA_V
+    dv = C_DELTA_V
     assert raised.contacts[0, 0, 0, dv] - flat.contacts[0, 0, 0, dv] == pytest.approx(bump, abs=1e-12)
     assert raised.contacts[0, 1, 0, dv] == pytest.approx(flat.contacts[0, 1, 0, dv], abs=1e-15)
 
@@ -288,8 +295,8 @@ def test_lateral_shift_gives_longitudinal_creepage(cone_tables):
 def test_curving_wheelset_spin_contains_the_yaw_rate(cone_tables):
     radius = 300.0
     alignment = Alignment(0.0, 0.0, 100.0, radius)
-    track = coupling.track_table(alignment, -10.0, 110.0)
-    model = _model(cone_tables, track=track, kind=coupling.NODE_ROTATION_VECTOR)
+    track = track_table(alignment, -10.0, 110.0)
+    model = _model(cone_tables, track=track, kind=NODE_ROTATION_VECTOR)
     s_star = 30.0
     origin, frame = alignment.frame(np.array(s_star))
     centre = origin + (R0 - 8e-5) * frame[:, 2]
@@ -320,7 +327,7 @@ def test_torque_is_sum_of_contact_moments(cone_tables):
         f = row[C_GX:C_GZ + 1]
         arm = row[C_PX:C_PZ + 1] - centre
         # spin moment about the contact normal: n_c = (0, -+ sin g, cos g) on a straight track
-        gamma = row[coupling.C_ANGLE]
+        gamma = row[C_ANGLE]
         sigma = 1.0 if side == 0 else -1.0
         normal = np.array([0.0, -sigma * math.sin(gamma), math.cos(gamma)])
         torque += np.cross(arm, f) + row[C_MZ] * normal
@@ -336,14 +343,14 @@ def test_track_frame_components_of_the_force(cone_tables):
     for side in range(2):
         row = model.contacts[0, side, 0]
         # straight track: track frame = global frame
-        assert row[C_TY] == pytest.approx(row[coupling.C_GY], rel=1e-12, abs=1e-9)
+        assert row[C_TY] == pytest.approx(row[C_GY], rel=1e-12, abs=1e-9)
         assert row[C_TZ] == pytest.approx(row[C_GZ], rel=1e-12, abs=1e-9)
-        assert row[coupling.C_TX] == pytest.approx(row[C_GX], rel=1e-12, abs=1e-9)
+        assert row[C_TX] == pytest.approx(row[C_GX], rel=1e-12, abs=1e-9)
 
 
 def test_rotation_vector_node_matches_rxyz_node(cone_tables):
-    rxyz = _model(cone_tables, kind=coupling.NODE_RXYZ)
-    rotvec = _model(cone_tables, kind=coupling.NODE_ROTATION_VECTOR)
+    rxyz = _model(cone_tables, kind=NODE_RXYZ)
+    rotvec = _model(cone_tables, kind=NODE_ROTATION_VECTOR)
     yaw, y, z, vy = 1.2e-3, 1.0e-3, R0 - 9e-5, 0.01
     q, qd, qref = _rxyz_state(y=y, z=z, yaw=yaw, vy=vy)
     rxyz.evaluate(q, qd, qref)
@@ -382,15 +389,15 @@ def test_evaluate_if_changed_caches_on_the_state(cone_tables):
 def test_real_lookup_centred_offset_is_inside_the_table():
     from contact import profiles
 
-    tables = coupling.build_contact_tables(profiles.s1002(), profiles.chn60())
+    tables = build_contact_tables(profiles.s1002(), profiles.chn60())
     # contact.geometry: dy = taping_half + y - rail_offset; the centred wheelset sits a few mm gauge-side
     assert tables.dy_centred == pytest.approx(tables.taping_half - tables.rail_offset)
     assert tables.dy0 < tables.dy_centred < tables.dy_end
     j = int(round((tables.dy_centred - tables.dy0) / tables.ddy))
     # tread contact exists at the centre, and its slope-derived contact angle is the rail's 1:40-ish
-    assert tables.data[0, 0, coupling.G_HEIGHT, j] > -0.5
-    assert math.atan(tables.data[0, 0, coupling.G_SLOPE, j]) == pytest.approx(
-        tables.data[0, 0, coupling.G_ANGLE, j], abs=0.01)
+    assert tables.data[0, 0, G_HEIGHT, j] > -0.5
+    assert math.atan(tables.data[0, 0, G_SLOPE, j]) == pytest.approx(
+        tables.data[0, 0, G_ANGLE, j], abs=0.01)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -429,13 +436,13 @@ def test_contact_model_rejects_bad_values(cone_tables):
 def test_tables_reject_bad_input():
     lookup = ConeLookup()
     with pytest.raises(ValueError, match="rail_offset"):
-        coupling.contact_tables(lookup, lookup, taping_half=TAPING, wheel_radius=R0, rail_offset=0.0)
+        contact_tables(lookup, lookup, taping_half=TAPING, wheel_radius=R0, rail_offset=0.0)
     bad = ConeLookup()
     bad.rail_y = np.zeros((3, bad.dy.size))
     with pytest.raises(ValueError, match="rail_y must have shape"):
-        coupling.contact_tables(bad, bad, taping_half=TAPING, wheel_radius=R0, rail_offset=TAPING)
+        contact_tables(bad, bad, taping_half=TAPING, wheel_radius=R0, rail_offset=TAPING)
     with pytest.raises(ValueError, match="s_end must exceed s_start"):
-        coupling.track_table(Alignment(10.0, 0.0, 0.0, math.inf), 5.0, 1.0)
+        track_table(Alignment(10.0, 0.0, 0.0, math.inf), 5.0, 1.0)
 
 
 def test_wheelset_layout_rejects_bad_shapes():
@@ -448,7 +455,7 @@ def test_wheelset_layout_rejects_bad_shapes():
 
 
 # ------------------------------------------------------------------------------------------------
-# run-time checks (cosim.run)
+# run-time checks (cosim.safety)
 # ------------------------------------------------------------------------------------------------
 def test_nadal_limit_closed_form():
     # Nadal (1908): (tan g - mu)/(1 + mu tan g); g = 70 deg, mu = 0.35 -> 1.2224
@@ -480,7 +487,7 @@ def test_check_passes_a_loaded_wheelset(cone_tables):
 def test_check_reports_contact_loss(cone_tables):
     model = _loaded_model(cone_tables)
     model.contacts[0, 0, :, C_N] = 0.0
-    model.contacts[0, 0, 0, coupling.C_DELTA_V] = -3.1e-4
+    model.contacts[0, 0, 0, C_DELTA_V] = -3.1e-4
     with pytest.raises(ContactLossError, match=r"wheelset 1 left lost contact at t=1\.832 s .*-0\.31 mm"):
         check_contacts(model, _limits(), 1.832)
 
@@ -494,7 +501,7 @@ def test_check_tolerates_a_short_hop_and_counts_it(cone_tables):
     state = None
     for k in range(3):
         model.contacts[0, 0, :, C_N] = 0.0
-        model.contacts[0, 0, 0, coupling.C_DELTA_V] = -0.2e-3
+        model.contacts[0, 0, 0, C_DELTA_V] = -0.2e-3
         state = check_contacts(model, limits, 0.001 * k, state)
     model.contacts[0, 0, :, C_N] = loaded  # lands again: the run of unloaded steps restarts
     state = check_contacts(model, limits, 0.003, state)
@@ -514,7 +521,7 @@ def test_check_reports_a_lifted_wheel_at_once(cone_tables):
                           max_lift=5e-3, time_step=1e-3)
     model = _loaded_model(cone_tables)
     model.contacts[0, 1, :, C_N] = 0.0
-    model.contacts[0, 1, :, coupling.C_DELTA_V] = -5.5e-3
+    model.contacts[0, 1, :, C_DELTA_V] = -5.5e-3
     with pytest.raises(ContactLossError, match=r"wheelset 1 right .*-5\.50 mm; wheel lift 5\.50 mm > 5 mm"):
         check_contacts(model, limits, 0.2)
 
@@ -523,7 +530,7 @@ def test_airborne_time_in_steps():
     assert airborne_steps(0.01, 7e-5) == 142  # floor(0.01 / 7e-5 = 142.86)
     assert airborne_steps(7e-4, 7e-5) == 10  # exact multiples are not lost to rounding
     assert airborne_steps(0.0, 7e-5) == 0
-    with pytest.raises(ValueError, match="airborne_time must be >= 0 s, got -1.0"):
+    with pytest.raises(ValueError, match=r"airborne_time must be >= 0 \[s\], got -1.0"):
         airborne_steps(-1.0, 7e-5)
     with pytest.raises(ValueError, match="max_lift"):
         SafetyLimits(nadal=1.0, flange_climb_offset=0.0, window_steps=1, max_lift=0.0)
@@ -531,7 +538,7 @@ def test_airborne_time_in_steps():
 
 def test_check_reports_flange_climb(cone_tables):
     model = _loaded_model(cone_tables)
-    model.contacts[0, 1, 0, coupling.C_DY] = 0.0095
+    model.contacts[0, 1, 0, C_DY] = 0.0095
     with pytest.raises(DerailmentError, match=r"wheelset 1 right exceeded the derailment limit at t=2\.100 s"
                                               r".*flange climb 1\.5 mm"):
         check_contacts(model, _limits(), 2.1)

@@ -1,4 +1,4 @@
-"""Multi-pass corrugation evolution: the superposition model of the paper (Sec. 3.2, Eq. 35).
+"""Multi-pass corrugation evolution: the superposition model of the paper (Sec. 3.2, Eq. 35), the loop.
 
 W(x, n) = d_i(x, n) + z_r(n - 1): the wear of a vehicle pass is subtracted from the rail's vertical
 profile z_r (positive up, wear positive into the rail, DESIGN Sec. 4) and the next pass runs on the
@@ -22,26 +22,12 @@ worn rail.  Simulating each of 80,000 vehicles is out of reach, so passes are gr
   is applied again, nothing is re-simulated) while the profile's high-passed change since that
   simulation stays below max(resimulate_relative * A, resimulate_absolute); past it, the next pass is
   simulated on the current profile with `runner(scenario, out, rail_vertical_profile=(s, z_left,
-  z_right))` (default `cosim.run.run`; injectable for tests).  The profile is known on the stretch
+  z_right))` (default `cosim.simulation.run`; injectable for tests).  The profile is known on the stretch
   every wheel passed completely; it is handed over with its edge values held out beyond the run
   (`runner_profile`), so that the accumulated mean wear does not appear as a step at the grid ends.
-* Output: one HDF5 file `multipass.h5` (written as `.partial`, renamed when complete):
-      /grid/s                        (n_x,)  m    profile grid (the first pass's wear grid)
-      /bands/centre_wavelength       (n_b,)  m    one-third-octave bands of the spectra
-      /bands/nominal_wavelength_mm   (n_b,)  mm
-      /passes/{k:05d}/  attrs: cumulative_vehicles, vehicles, simulated, source_pass, run_file,
-                    max_change_m, amplitude_left_m, amplitude_right_m (sqrt(2) RMS),
-                    peak_amplitude_left_m, peak_amplitude_right_m (on the judged stretch;
-                    and on simulated passes, if the run logged them, unloaded_wheel_steps,
-                    longest_unloaded_time_s: momentary contact loss)
-                    z_left, z_right         (n_x,)  m    profile after update k (see `store_profiles`)
-                    wear_left, wear_right   (n_x,)  m    wear per vehicle (simulated passes only)
-                    band_level_left, band_level_right (n_b,) dB re 1 um
-      /summary/cumulative_vehicles  (n_k,)  -
-      /summary/band_level_left, band_level_right  (n_k, n_b)  dB re 1 um
-      /summary/simulated            (n_k,)  bool
-  root attributes: scenario_toml, parameters (JSON), spectrum_range_m, created_utc, format_version,
-  complete (bool), stopped_by (error message, "" when complete).
+* Output: one HDF5 file `multipass.h5` (written as `.partial`, renamed when complete), whose layout,
+  writer and reader are `cosim.post.multipass_file`: the profile grid, the band spectra after every
+  update, the per-vehicle wear of the simulated updates and the profiles (`store_profiles`).
 * A simulation that fails part-way (e.g. ContactLossError on a deeply worn rail) or is interrupted
   (Ctrl-C while a pass is simulated, where nearly all the time goes) stops the loop: the
   updates done so far are written, with complete = False, to `multipass.incomplete.h5` (never to
@@ -52,40 +38,35 @@ worn rail.  Simulating each of 80,000 vehicles is out of reach, so passes are gr
 from __future__ import annotations
 
 import dataclasses
-import datetime
 import json
 import logging
 import math
-import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import h5py
 import numpy as np
 from scipy.ndimage import uniform_filter1d
 
-from cosim.errors import CosimError, MultipassStopped
-from cosim.post.growth import WEAR_COEFFICIENT
+import quantities as q
+from cosim.errors import CosimError, MultipassStopped, RunLogError
+from cosim.files import atomic_output, discard, partial_path, publish
+from cosim.post.multipass_file import MultipassResult, MultipassWriter
 from cosim.post.spectra import spectrum
-from cosim.post.wear import DISTRIBUTIONS, MODELS, wear
+from cosim.post.wear_depth import DISTRIBUTIONS, MODELS, WEAR_COEFFICIENT, wear
 
 __all__ = [
     "runner_profile",
     "MultipassParams",
-    "MultipassResult",
     "multipass",
     "high_pass",
     "corrugation_amplitude",
     "peak_amplitude",
-    "read_multipass",
-    "profile_at",
-    "FORMAT_VERSION",
+    "feedback_weight",
+    "PROFILE_PAD",
 ]
 
 logger = logging.getLogger(__name__)
-
-FORMAT_VERSION = 1
 
 
 @dataclass(frozen=True)
@@ -147,132 +128,18 @@ class MultipassParams:
 
     def __post_init__(self):
         for name in ("max_vehicles", "initial_vehicles", "max_updates"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-        if not (math.isfinite(self.growth_factor) and self.growth_factor >= 1):
-            raise ValueError(f"growth_factor must be >= 1, got {self.growth_factor!r}")
+            q.integer(name, getattr(self, name), minimum=1)
+        q.number("growth_factor", self.growth_factor, minimum=1.0)
         for name in ("update_relative", "resimulate_relative"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be >= 0, got {value!r}")
-        for name in ("update_absolute", "resimulate_absolute", "detrend_length", "grid", "wear_coefficient"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be > 0, got {value!r}")
-        if self.model not in MODELS:
-            raise ValueError(f"model must be one of {', '.join(MODELS)}, got {self.model!r}")
-        if self.distribution not in DISTRIBUTIONS:
-            raise ValueError(
-                f"distribution must be one of {', '.join(DISTRIBUTIONS)}, got {self.distribution!r}"
-            )
-        if self.feedback not in ("curve", "all"):
-            raise ValueError(f"feedback must be 'curve' or 'all', got {self.feedback!r}")
-        if not (math.isfinite(self.feedback_taper) and self.feedback_taper > 0):
-            raise ValueError(f"feedback_taper must be > 0 m, got {self.feedback_taper!r}")
-        if self.store_profiles not in ("all", "simulated"):
-            raise ValueError(f"store_profiles must be 'all' or 'simulated', got {self.store_profiles!r}")
-
-
-@dataclass(frozen=True)
-class MultipassResult:
-    """Outcome of `multipass`.
-
-    Attributes
-    ----------
-    path : Path  multipass.h5.
-    s : ndarray  Profile grid [m].
-    cumulative_vehicles : ndarray  After each update [-].
-    simulated : ndarray of bool  Whether the update's wear came from a new simulation.
-    band_centre_wavelength : ndarray  [m].
-    band_level : dict  {"left", "right"}: (n_updates, n_bands) band levels of the profile [dB re 1 um].
-    profile : dict  {"left", "right"}: final z_r [m].
-    n_simulations : int  Number of runner calls.
-    """
-
-    path: Path
-    s: np.ndarray
-    cumulative_vehicles: np.ndarray
-    simulated: np.ndarray
-    band_centre_wavelength: np.ndarray
-    band_level: dict
-    profile: dict
-    n_simulations: int
-
-    def corrugation_grade(self, wavelength: float, side: str) -> np.ndarray:
-        """CG [dB re 1 um] versus cumulative vehicles in the band containing `wavelength` [m] (Fig. 9)."""
-        from cosim.post.spectra import band_centre_wavelengths, band_of_wavelength
-
-        centre = band_centre_wavelengths()[band_of_wavelength(wavelength)]
-        hit = np.flatnonzero(np.isclose(self.band_centre_wavelength, centre, rtol=1e-9))
-        if hit.size == 0:
-            raise ValueError(
-                f"the band of {wavelength * 1e3:.4g} mm is outside the stored spectra "
-                f"({self.band_centre_wavelength.min() * 1e3:.4g}.."
-                f"{self.band_centre_wavelength.max() * 1e3:.4g} mm)"
-            )
-        if side not in self.band_level:
-            raise ValueError(f"side must be 'left' or 'right', got {side!r}")
-        return self.band_level[side][:, hit[0]]
-
-
-def profile_at(h5, keys: list[str], side: str, n: int, use_stored: bool = True):
-    """Rail profile z_r [m] of `side` after n cumulative vehicles from an open multipass.h5, or None
-    beyond the last update (keys: its pass names in order).
-
-    Within update k the profile is z_k-1 - (n - cum_k-1) d_k (Eq. 35 applied n times with the update's
-    per-vehicle wear d_k), so it is rebuilt from the last stored profile at or before update k.
-    ``use_stored=False`` starts from update 0 only (for tests of the reconstruction).
-    """
-    passes = h5["passes"]
-    cumulative = [int(passes[k].attrs["cumulative_vehicles"]) for k in keys]
-    if n > cumulative[-1]:
-        return None
-    k = next(i for i, c in enumerate(cumulative) if c >= n)
-    j = k
-    while j > 0 and not (use_stored and f"z_{side}" in passes[keys[j]]):
-        j -= 1
-    if f"z_{side}" not in passes[keys[j]]:
-        raise ValueError(f"pass {keys[j]} lacks z_{side} (the first update always stores it)")
-    wear_cache: dict[int, np.ndarray] = {}
-
-    def per_vehicle(i: int) -> np.ndarray:
-        source = int(passes[keys[i]].attrs["source_pass"])
-        if source not in wear_cache:
-            name = f"{source:05d}"
-            if name not in passes or f"wear_{side}" not in passes[name]:
-                raise ValueError(f"pass {keys[i]} reuses pass {name}, which lacks wear_{side}")
-            wear_cache[source] = passes[name][f"wear_{side}"][...]
-        return wear_cache[source]
-
-    z = np.array(passes[keys[j]][f"z_{side}"][...], dtype=float)
-    for i in range(j + 1, k + 1):
-        z -= int(passes[keys[i]].attrs["vehicles"]) * per_vehicle(i)  # Eq. (35)
-    return z + (cumulative[k] - n) * per_vehicle(k)
-
-
-def read_multipass(path) -> MultipassResult:
-    """A `MultipassResult` from a multipass.h5 (or multipass.incomplete.h5) written by `multipass`.
-
-    Raises ValueError naming the file if it is not a readable multi-pass result.
-    """
-    path = Path(path)
-    try:
-        with h5py.File(path, "r") as h5:
-            keys = sorted(h5["passes"], key=int)
-            final = int(h5["passes"][keys[-1]].attrs["cumulative_vehicles"])
-            return MultipassResult(
-                path=path,
-                s=h5["grid/s"][...],
-                cumulative_vehicles=h5["summary/cumulative_vehicles"][...],
-                simulated=h5["summary/simulated"][...].astype(bool),
-                band_centre_wavelength=h5["bands/centre_wavelength"][...],
-                band_level={side: h5[f"summary/band_level_{side}"][...] for side in ("left", "right")},
-                profile={side: profile_at(h5, keys, side, final) for side in ("left", "right")},
-                n_simulations=int(h5.attrs["n_simulations"]),
-            )
-    except (OSError, KeyError, IndexError, ValueError) as exc:
-        raise ValueError(f"{path}: not a readable multi-pass result ({type(exc).__name__}: {exc})") from None
+            q.nonnegative(name, getattr(self, name))
+        for name, unit in (("update_absolute", "m"), ("resimulate_absolute", "m"), ("detrend_length", "m"),
+                           ("grid", "m"), ("wear_coefficient", "m^3/J")):
+            q.positive(name, getattr(self, name), unit)
+        q.choice("model", self.model, MODELS)
+        q.choice("distribution", self.distribution, DISTRIBUTIONS)
+        q.choice("feedback", self.feedback, ("curve", "all"))
+        q.positive("feedback_taper", self.feedback_taper, "m")
+        q.choice("store_profiles", self.store_profiles, ("all", "simulated"))
 
 
 def high_pass(z: np.ndarray, dx: float, length: float) -> np.ndarray:
@@ -309,7 +176,7 @@ def runner_profile(scenario, s: np.ndarray, z_left: np.ndarray, z_right: np.ndar
     """(s, z_left, z_right) for the runner: the profile grid extended by held edge values.
 
     The wear is known only on the stretch every wheel passed completely; outside it the runner would
-    see z_r = 0 (cosim.coupling: "zero outside its range"), i.e. a step of the accumulated mean wear
+    see z_r = 0 (contact.model: "zero outside its range"), i.e. a step of the accumulated mean wear
     (up to ~0.3 mm after 80,000 vehicles) at the grid ends.  Real traffic wears the rail beyond the
     simulated stretch as well, so the edge values are held out to `PROFILE_PAD` beyond the run
     (from s = -PROFILE_PAD, covering a settling lead-in, to run_distance + PROFILE_PAD).
@@ -358,18 +225,20 @@ def _fed_back(per_vehicle: np.ndarray, weight: np.ndarray, dx: float, length: fl
 
 def _unloaded(run_file: Path):
     """(unloaded wheel-steps [-], longest unloaded time [s]) logged by the run, or None if not logged."""
+    from cosim.log import open_run
+
     try:
-        with h5py.File(run_file, "r") as f:
-            if "params/unloaded_steps" not in f:
+        with open_run(run_file) as run:
+            if "params/unloaded_steps" not in run:
                 return None
-            return (int(np.sum(f["params/unloaded_steps"][...])),
-                    float(np.max(f["params/longest_unloaded_time"][...])))
-    except OSError:
+            return (int(np.sum(run.dataset("params/unloaded_steps"))),
+                    float(np.max(run.dataset("params/longest_unloaded_time"))))
+    except RunLogError:
         return None
 
 
 def _default_runner():
-    from cosim.run import run
+    from cosim.simulation import run
 
     return run
 
@@ -416,7 +285,7 @@ def multipass(
     out_dir : path  Output folder (created): multipass.h5 and runs/pass_<k>.h5.
     params : MultipassParams  Loop settings (default: MultipassParams()).
     runner : callable(scenario, out, rail_vertical_profile=None) -> path of run.h5
-        Default `cosim.run.run`.
+        Default `cosim.simulation.run`.
     initial_profile : (s [m], z_left [m], z_right [m]), optional  Initial rail irregularity; its grid
         becomes the profile grid.  Default: a smooth rail on the first pass's wear grid.
     spectrum_range : (s_start, s_end) [m], optional  Stretch analysed by the band spectra; default
@@ -434,14 +303,12 @@ def multipass(
     out_dir = Path(out_dir)
     (out_dir / "runs").mkdir(parents=True, exist_ok=True)
     final_path = out_dir / "multipass.h5"
-    partial = out_dir / "multipass.h5.partial"
     # an earlier multi-pass in this folder: its partial or incomplete file and its pass logs would be
     # mistaken for this run's
     runs_dir = out_dir / "runs"
     stale_runs = sorted(runs_dir.glob("pass_*.h5")) + sorted(runs_dir.glob("pass_*.h5.partial"))
-    for stale in [partial, out_dir / "multipass.incomplete.h5", *stale_runs]:
-        if stale.exists():
-            stale.unlink()
+    for stale in [partial_path(final_path), out_dir / "multipass.incomplete.h5", *stale_runs]:
+        discard(stale)
 
     s = None
     z = None
@@ -470,16 +337,16 @@ def multipass(
     per_vehicle = None
     run_files: list[Path] = []
     history_n, history_sim, history_bands = [], [], {"left": [], "right": []}
-    centres = nominal = None
+    centres = None
     stopped_by = ""
     judged = None  # where the thresholds are evaluated (set once the profile grid exists)
     bar = tqdm(total=params.max_vehicles, unit="vehicle", desc="multi-pass wear", disable=not progress)
+    settings = json.dumps(dataclasses.asdict(params))
     try:
-        with h5py.File(partial, "w") as h5:
-            h5.attrs["format_version"] = FORMAT_VERSION
-            h5.attrs["scenario_toml"] = _scenario_toml(scenario)
-            h5.attrs["parameters"] = json.dumps(dataclasses.asdict(params))
-            passes = h5.create_group("passes")
+        # the file is written as multipass.h5.partial and renamed when the loop completes (cosim.files)
+        with atomic_output(final_path) as partial, MultipassWriter(
+            partial, _scenario_toml(scenario), settings
+        ) as writer:
             while cumulative < params.max_vehicles:
                 if k >= params.max_updates:
                     raise RuntimeError(
@@ -522,9 +389,7 @@ def multipass(
                         n_cells = int(round((x_hi - x_lo) / params.grid)) + 1
                         s = x_lo + np.arange(n_cells) * params.grid
                         z = {"left": np.zeros(n_cells), "right": np.zeros(n_cells)}
-                        h5.create_dataset("grid/s", data=s).attrs.update(
-                            {"units": "m", "description": "profile grid along the track (arc length s)"}
-                        )
+                        writer.write_grid(s)
                     # wear outside a run's covered stretch is unknown: zero there (documented)
                     per_vehicle = {
                         side: np.interp(s, result[side].x, result[side].depth, left=0.0, right=0.0)
@@ -567,47 +432,34 @@ def multipass(
                 bar.update(n_update)
                 lo, hi = _spectrum_range(scenario, s, spectrum_range)
                 keep = (s >= lo) & (s <= hi)
-                group = passes.create_group(f"{k:05d}")
                 levels = {}
                 for side in ("left", "right"):
                     spec = spectrum(s[keep], z[side][keep])
                     if centres is None:
-                        centres, nominal = spec.centre_wavelength, spec.nominal_wavelength_mm
-                        h5.create_dataset("bands/centre_wavelength", data=centres).attrs["units"] = "m"
-                        h5.create_dataset("bands/nominal_wavelength_mm", data=nominal).attrs["units"] = "mm"
-                        h5.attrs["spectrum_range_m"] = [lo, hi]
+                        centres = spec.centre_wavelength
+                        writer.write_bands(centres, spec.nominal_wavelength_mm, (lo, hi))
                     levels[side] = spec.level
                     history_bands[side].append(spec.level)
-                    group.create_dataset(f"band_level_{side}", data=spec.level).attrs["units"] = "dB re 1 um"
-                    if simulate:
-                        group.create_dataset(
-                            f"wear_{side}", data=per_vehicle[side], compression="gzip", compression_opts=1
-                        ).attrs["units"] = "m"
                 last = cumulative >= params.max_vehicles
-                if params.store_profiles == "all" or simulate or last:
-                    for side in ("left", "right"):
-                        group.create_dataset(
-                            f"z_{side}", data=z[side], compression="gzip", compression_opts=1
-                        ).attrs["units"] = "m"
-                group.attrs.update(
-                    {
-                        "cumulative_vehicles": cumulative,
-                        "vehicles": n_update,
-                        "simulated": bool(simulate),
-                        "source_pass": last_sim_pass,
-                        "run_file": run_file,
-                        "max_change_m": float(n_update * rate),
-                        "amplitude_left_m": corrugation_amplitude(z["left"], dx, params.detrend_length),
-                        "amplitude_right_m": corrugation_amplitude(z["right"], dx, params.detrend_length),
-                        "peak_amplitude_left_m": peak_amplitude(z["left"][judged], dx, params.detrend_length),
-                        "peak_amplitude_right_m": peak_amplitude(
-                            z["right"][judged], dx, params.detrend_length
-                        ),
-                    }
-                )
+                stored = params.store_profiles == "all" or simulate or last
+                attrs = {
+                    "cumulative_vehicles": cumulative,
+                    "vehicles": n_update,
+                    "simulated": bool(simulate),
+                    "source_pass": last_sim_pass,
+                    "run_file": run_file,
+                    "max_change_m": float(n_update * rate),
+                    "amplitude_left_m": corrugation_amplitude(z["left"], dx, params.detrend_length),
+                    "amplitude_right_m": corrugation_amplitude(z["right"], dx, params.detrend_length),
+                    "peak_amplitude_left_m": peak_amplitude(z["left"][judged], dx, params.detrend_length),
+                    "peak_amplitude_right_m": peak_amplitude(
+                        z["right"][judged], dx, params.detrend_length
+                    ),
+                }
                 if hops is not None:
-                    group.attrs["unloaded_wheel_steps"] = hops[0]
-                    group.attrs["longest_unloaded_time_s"] = hops[1]
+                    attrs["unloaded_wheel_steps"] = hops[0]
+                    attrs["longest_unloaded_time_s"] = hops[1]
+                writer.write_pass(k, levels, per_vehicle if simulate else None, z if stored else None, attrs)
                 logger.info(
                     "update %d: %d vehicles (cumulative %d), %s, max change %.3g m",
                     k,
@@ -621,35 +473,15 @@ def multipass(
                 n_vehicles = int(math.ceil(n_update * params.growth_factor))
                 k += 1
             if stopped_by and history_n:
-                last_group = passes[f"{k - 1:05d}"]
-                for side in ("left", "right"):
-                    if f"z_{side}" not in last_group:  # the profile the run stopped on
-                        last_group.create_dataset(
-                            f"z_{side}", data=z[side], compression="gzip", compression_opts=1
-                        ).attrs["units"] = "m"
-            h5.create_dataset("summary/cumulative_vehicles", data=np.asarray(history_n))
-            h5.create_dataset("summary/simulated", data=np.asarray(history_sim))
-            for side in ("left", "right"):
-                h5.create_dataset(f"summary/band_level_{side}", data=np.vstack(history_bands[side])).attrs[
-                    "units"
-                ] = "dB re 1 um"
-            h5.attrs["n_simulations"] = n_sims
-            h5.attrs["created_utc"] = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
-            h5.attrs["complete"] = not stopped_by
-            h5.attrs["stopped_by"] = stopped_by
-        if stopped_by:
-            incomplete = out_dir / "multipass.incomplete.h5"
-            os.replace(partial, incomplete)
-            if final_path.exists():  # an earlier run's result in the same folder would read as this one's
-                final_path.unlink()
-            raise MultipassStopped(cumulative, params.max_vehicles, str(incomplete), stopped_by)
-        os.replace(partial, final_path)
-    except MultipassStopped:
-        raise
-    except BaseException:
-        if partial.exists():
-            partial.unlink()
-        raise
+                writer.write_profiles(k - 1, z)  # the profile the run stopped on
+            writer.finish(history_n, history_sim, history_bands, n_sims, stopped_by)
+            writer.close()
+            if stopped_by:
+                # published under a name no reader takes for a finished run; an earlier run's result in
+                # the same folder would read as this one's
+                incomplete = publish(partial, out_dir / "multipass.incomplete.h5")
+                discard(final_path)
+                raise MultipassStopped(cumulative, params.max_vehicles, str(incomplete), stopped_by)
     finally:
         bar.close()
     return MultipassResult(

@@ -1,0 +1,343 @@
+"""The multi-pass result file ``multipass.h5``: its layout, its writer and its one reader.
+
+Written by the evolution loop (`cosim.post.evolution.multipass`) through `MultipassWriter`, read by
+`open_multipass` / `read_multipass` (the paper check, the figures and the CLI alike). Layout
+(format version `FORMAT_VERSION`):
+
+    /grid/s                        (n_x,)  m    profile grid (the first pass's wear grid)
+    /bands/centre_wavelength       (n_b,)  m    one-third-octave bands of the spectra
+    /bands/nominal_wavelength_mm   (n_b,)  mm
+    /passes/{k:05d}/  attrs: cumulative_vehicles, vehicles, simulated, source_pass, run_file,
+                  max_change_m, amplitude_left_m, amplitude_right_m (sqrt(2) RMS),
+                  peak_amplitude_left_m, peak_amplitude_right_m (on the judged stretch;
+                  and on simulated passes, if the run logged them, unloaded_wheel_steps,
+                  longest_unloaded_time_s: momentary contact loss)
+                  z_left, z_right         (n_x,)  m    profile after update k (MultipassParams.store_profiles)
+                  wear_left, wear_right   (n_x,)  m    wear per vehicle (simulated passes only)
+                  band_level_left, band_level_right (n_b,) dB re 1 um
+    /summary/cumulative_vehicles  (n_k,)  -
+    /summary/band_level_left, band_level_right  (n_k, n_b)  dB re 1 um
+    /summary/simulated            (n_k,)  bool
+root attributes: scenario_toml, parameters (JSON), spectrum_range_m, created_utc, format_version,
+n_simulations, complete (bool), stopped_by (error message, "" when complete).
+
+The file is written as ``multipass.h5.partial`` (`cosim.files`) and renamed once complete; a loop that
+stops early publishes it as ``multipass.incomplete.h5`` instead (never as ``multipass.h5``, which
+readers take as a finished run).
+
+The rail profile after any number of vehicles n is rebuilt exactly from the file (`profile_at`): within
+update k it is z_(k-1) - (n - cum_(k-1)) d_k (Eq. 35 with the update's per-vehicle wear d_k), so it
+follows from the last stored profile at or before update k and the stored wear of the later updates.
+
+History: 1  first version.
+"""
+
+from __future__ import annotations
+
+import datetime
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+import quantities as q
+from cosim.errors import ResultsError
+from cosim.files import OpenHDF5, embedded_scenario
+
+__all__ = [
+    "FORMAT_VERSION",
+    "SIDES",
+    "MultipassResult",
+    "MultipassWriter",
+    "MultipassFile",
+    "open_multipass",
+    "read_multipass",
+]
+
+FORMAT_VERSION = 1
+SIDES = ("left", "right")
+_PROFILE = {"compression": "gzip", "compression_opts": 1}  # z and wear: ~8 MB per 500 m at 1 mm
+
+
+@dataclass(frozen=True)
+class MultipassResult:
+    """Outcome of a multi-pass run (returned by `multipass`, read back by `read_multipass`).
+
+    Attributes
+    ----------
+    path : Path  multipass.h5.
+    s : ndarray  Profile grid [m].
+    cumulative_vehicles : ndarray  After each update [-].
+    simulated : ndarray of bool  Whether the update's wear came from a new simulation.
+    band_centre_wavelength : ndarray  [m].
+    band_level : dict  {"left", "right"}: (n_updates, n_bands) band levels of the profile [dB re 1 um].
+    profile : dict  {"left", "right"}: final z_r [m].
+    n_simulations : int  Number of runner calls.
+    """
+
+    path: Path
+    s: np.ndarray
+    cumulative_vehicles: np.ndarray
+    simulated: np.ndarray
+    band_centre_wavelength: np.ndarray
+    band_level: dict
+    profile: dict
+    n_simulations: int
+
+    def corrugation_grade(self, wavelength: float, side: str) -> np.ndarray:
+        """CG [dB re 1 um] versus cumulative vehicles in the band containing `wavelength` [m] (Fig. 9)."""
+        from cosim.post.spectra import band_centre_wavelengths, band_of_wavelength
+
+        centre = band_centre_wavelengths()[band_of_wavelength(wavelength)]
+        hit = np.flatnonzero(np.isclose(self.band_centre_wavelength, centre, rtol=1e-9))
+        if hit.size == 0:
+            raise ValueError(
+                f"the band of {wavelength * 1e3:.4g} mm is outside the stored spectra "
+                f"({self.band_centre_wavelength.min() * 1e3:.4g}.."
+                f"{self.band_centre_wavelength.max() * 1e3:.4g} mm)"
+            )
+        q.choice("side", side, tuple(self.band_level))
+        return self.band_level[side][:, hit[0]]
+
+
+# --------------------------------------------------------------------------------------------------
+# writing
+
+
+class MultipassWriter(OpenHDF5):
+    """Write one multipass.h5 update by update (the layout of the module docstring).
+
+    Parameters
+    ----------
+    path : path  File to write (the loop passes the partial name, `cosim.files.partial_path`).
+    scenario_toml : str  The resolved scenario as TOML text ("" if not available).
+    parameters : str  The loop settings as JSON text.
+    """
+
+    def __init__(self, path, scenario_toml: str, parameters: str):
+        self.path = Path(path)
+        self._file = h5py.File(self.path, "w")
+        self._file.attrs["format_version"] = FORMAT_VERSION
+        self._file.attrs["scenario_toml"] = scenario_toml
+        self._file.attrs["parameters"] = parameters
+        self._passes = self._file.create_group("passes")
+
+    def write_grid(self, s: np.ndarray) -> None:
+        """The profile grid /grid/s [m]."""
+        self._file.create_dataset("grid/s", data=s).attrs.update(
+            {"units": "m", "description": "profile grid along the track (arc length s)"}
+        )
+
+    def write_bands(self, centre_wavelength, nominal_wavelength_mm, spectrum_range) -> None:
+        """The bands of the spectra [m], their nominal labels [mm] and the analysed stretch [m]."""
+        self._file.create_dataset("bands/centre_wavelength", data=centre_wavelength).attrs["units"] = "m"
+        self._file.create_dataset("bands/nominal_wavelength_mm", data=nominal_wavelength_mm).attrs[
+            "units"
+        ] = "mm"
+        self._file.attrs["spectrum_range_m"] = list(spectrum_range)
+
+    def write_pass(
+        self,
+        k: int,
+        band_levels: Mapping[str, np.ndarray],
+        wear: Mapping[str, np.ndarray] | None,
+        profiles: Mapping[str, np.ndarray] | None,
+        attrs: Mapping,
+    ) -> None:
+        """Update k: band levels [dB re 1 um], the per-vehicle wear [m] of a simulated update (else
+        None), the profile after it [m] if stored (else None) and its attributes."""
+        group = self._passes.create_group(f"{k:05d}")
+        for side in SIDES:
+            group.create_dataset(f"band_level_{side}", data=band_levels[side]).attrs["units"] = "dB re 1 um"
+            if wear is not None:
+                group.create_dataset(f"wear_{side}", data=wear[side], **_PROFILE).attrs["units"] = "m"
+        if profiles is not None:
+            self.write_profiles(k, profiles)
+        group.attrs.update(dict(attrs))
+
+    def write_profiles(self, k: int, profiles: Mapping[str, np.ndarray]) -> None:
+        """The profiles z_r after update k [m], for the sides it does not hold yet."""
+        group = self._passes[f"{k:05d}"]
+        for side in SIDES:
+            if f"z_{side}" not in group:
+                group.create_dataset(f"z_{side}", data=profiles[side], **_PROFILE).attrs["units"] = "m"
+
+    def finish(self, cumulative_vehicles, simulated, band_levels: Mapping[str, list],
+               n_simulations: int, stopped_by: str) -> None:
+        """The summary over all updates and the closing root attributes (complete unless stopped_by)."""
+        self._file.create_dataset("summary/cumulative_vehicles", data=np.asarray(cumulative_vehicles))
+        self._file.create_dataset("summary/simulated", data=np.asarray(simulated))
+        for side in SIDES:
+            self._file.create_dataset(
+                f"summary/band_level_{side}", data=np.vstack(band_levels[side])
+            ).attrs["units"] = "dB re 1 um"
+        self._file.attrs["n_simulations"] = n_simulations
+        self._file.attrs["created_utc"] = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
+        self._file.attrs["complete"] = not stopped_by
+        self._file.attrs["stopped_by"] = stopped_by
+
+
+# --------------------------------------------------------------------------------------------------
+# reading
+
+
+@contextmanager
+def _readable(path: Path) -> Iterator[None]:
+    """Structural problems of the file as ResultsError naming it."""
+    try:
+        yield
+    except ResultsError:
+        raise
+    except (OSError, KeyError, IndexError, ValueError, TypeError) as exc:
+        why = f"{type(exc).__name__}: {exc}"
+        raise ResultsError(f"{path}: not a readable multi-pass result ({why})") from None
+
+
+class MultipassFile(OpenHDF5):
+    """An open multipass.h5 (or multipass.incomplete.h5), from `open_multipass`; arrays read on access.
+
+    Attributes: path, keys (pass names in order), and the properties below. Every error is a
+    ResultsError naming the file.
+    """
+
+    def __init__(self, path: Path, handle: h5py.File):
+        self.path = path
+        self._file = handle
+        with _readable(path):
+            self.keys = sorted(handle["passes"], key=int)
+        if not self.keys:
+            raise ResultsError(f"{path}: no passes stored")
+
+    def _attr(self, name: str):
+        with _readable(self.path):
+            return self._file.attrs[name]
+
+    @property
+    def scenario(self):
+        """The scenario the runs simulated (root attribute scenario_toml)."""
+        source = f"{self.path} (scenario_toml)"
+        try:
+            return embedded_scenario(str(self._file.attrs["scenario_toml"]), source)
+        except (KeyError, ValueError) as exc:  # tomllib.TOMLDecodeError and ScenarioError are ValueErrors
+            raise ResultsError(
+                f"{self.path}: attribute scenario_toml is not a valid scenario ({exc})"
+            ) from None
+
+    @property
+    def complete(self) -> bool:
+        """True for a finished run (False for multipass.incomplete.h5)."""
+        return bool(self._file.attrs.get("complete", False))
+
+    @property
+    def stopped_by(self) -> str:
+        """Why an incomplete run stopped ("" if complete or not recorded)."""
+        return str(self._file.attrs.get("stopped_by", ""))
+
+    @property
+    def n_simulations(self) -> int:
+        """Number of simulated runs."""
+        return int(self._attr("n_simulations"))
+
+    @property
+    def spectrum_range(self) -> tuple[float, float]:
+        """Stretch analysed by the band spectra (s_start, s_end) [m]."""
+        lo, hi = (float(v) for v in self._attr("spectrum_range_m"))
+        return lo, hi
+
+    @property
+    def s(self) -> np.ndarray:
+        """Profile grid [m]."""
+        with _readable(self.path):
+            return self._file["grid/s"][...]
+
+    def pass_vehicles(self) -> tuple[list[int], list[int]]:
+        """(cumulative vehicles after each update, vehicles of each update) from the pass attributes."""
+        with _readable(self.path):
+            passes = self._file["passes"]
+            cumulative = [int(passes[k].attrs["cumulative_vehicles"]) for k in self.keys]
+            vehicles = [int(passes[k].attrs["vehicles"]) for k in self.keys]
+        return cumulative, vehicles
+
+    def profile_at(self, side: str, n: int, use_stored: bool = True) -> np.ndarray | None:
+        """Rail profile z_r [m] of `side` after n cumulative vehicles, or None beyond the last update.
+
+        Rebuilt from the last stored profile at or before the update holding n (module docstring);
+        ``use_stored=False`` starts from update 0 only (for tests of the reconstruction).
+        """
+        with _readable(self.path):
+            try:
+                return _profile_at(self._file, self.keys, side, n, use_stored)
+            except ValueError as exc:
+                raise ResultsError(f"{self.path}: {exc}") from None
+
+    def result(self) -> MultipassResult:
+        """The whole file as a `MultipassResult` (final profile rebuilt with `profile_at`)."""
+        with _readable(self.path):
+            h5 = self._file
+            final = int(h5["passes"][self.keys[-1]].attrs["cumulative_vehicles"])
+            return MultipassResult(
+                path=self.path,
+                s=h5["grid/s"][...],
+                cumulative_vehicles=h5["summary/cumulative_vehicles"][...],
+                simulated=h5["summary/simulated"][...].astype(bool),
+                band_centre_wavelength=h5["bands/centre_wavelength"][...],
+                band_level={side: h5[f"summary/band_level_{side}"][...] for side in SIDES},
+                profile={side: _profile_at(h5, self.keys, side, final) for side in SIDES},
+                n_simulations=int(h5.attrs["n_simulations"]),
+            )
+
+
+def open_multipass(path) -> MultipassFile:
+    """Open a multipass.h5 (or multipass.incomplete.h5) written by `multipass`.
+
+    Raises ResultsError (a ValueError) naming the file if it is not a readable multi-pass result.
+    """
+    path = Path(path)
+    with _readable(path):
+        handle = h5py.File(path, "r")
+    try:
+        return MultipassFile(path, handle)
+    except BaseException:
+        handle.close()
+        raise
+
+
+def read_multipass(path) -> MultipassResult:
+    """A `MultipassResult` from a multipass.h5 (or multipass.incomplete.h5) written by `multipass`.
+
+    Raises ResultsError (a ValueError) naming the file if it is not a readable multi-pass result.
+    """
+    with open_multipass(path) as result_file:
+        return result_file.result()
+
+
+def _profile_at(h5, keys: list[str], side: str, n: int, use_stored: bool = True):
+    """`MultipassFile.profile_at` on an open h5py file (keys: its pass names in order)."""
+    passes = h5["passes"]
+    cumulative = [int(passes[k].attrs["cumulative_vehicles"]) for k in keys]
+    if n > cumulative[-1]:
+        return None
+    k = next(i for i, c in enumerate(cumulative) if c >= n)
+    j = k
+    while j > 0 and not (use_stored and f"z_{side}" in passes[keys[j]]):
+        j -= 1
+    if f"z_{side}" not in passes[keys[j]]:
+        raise ValueError(f"pass {keys[j]} lacks z_{side} (the first update always stores it)")
+    wear_cache: dict[int, np.ndarray] = {}
+
+    def per_vehicle(i: int) -> np.ndarray:
+        source = int(passes[keys[i]].attrs["source_pass"])
+        if source not in wear_cache:
+            name = f"{source:05d}"
+            if name not in passes or f"wear_{side}" not in passes[name]:
+                raise ValueError(f"pass {keys[i]} reuses pass {name}, which lacks wear_{side}")
+            wear_cache[source] = passes[name][f"wear_{side}"][...]
+        return wear_cache[source]
+
+    z = np.array(passes[keys[j]][f"z_{side}"][...], dtype=float)
+    for i in range(j + 1, k + 1):
+        z -= int(passes[keys[i]].attrs["vehicles"]) * per_vehicle(i)  # Eq. (35)
+    return z + (cumulative[k] - n) * per_vehicle(k)
