@@ -11,12 +11,15 @@ Printed per case: median wall time per simulated second, per step, and the per-s
 * flexible track only: the rails' step prediction (``FlexibleRail.begin_step``, two
   ``ModalRail.predict``) and commit (``FlexibleRail.commit``, two ``ModalRail.step``) per step, and the
   contact-rail iterations per evaluation;
-* rest (Exudyn step, mass matrix, Jacobian, Newton, load callbacks, pre/post-step bookkeeping and
-  logging buffer);
+* rest (Exudyn step, mass matrix, Jacobian, Newton, the pre-Newton call that writes the contact forces
+  into the system, pre/post-step bookkeeping and logging buffer);
 
-plus Newton iterations and contact evaluations per step, for both creep-update schemes.  The flexible
-track (``track.flexible = true``, rail modes to 2.5 kHz, full modal damping, 10 m of rail beyond the
-wheels' path) is built once per case before the clock starts (its mode computation is printed
+plus Newton iterations and contact evaluations per step, for both creep-update schemes, and with both
+track kinds a last line with the per-step cost ratio flexible / rigid of each case (wall and process
+CPU time: on a shared machine the CPU ratio is the steadier one).  The header names the Exudyn
+module (``exudynCPPfast`` unless ``COSIM_EXUDYN_CHECKED=1``, ``vehicle_models``) and the load average.
+The flexible track (``track.flexible = true``, rail modes to 2.5 kHz, full modal damping, 10 m of rail
+beyond the wheels' path) is built once per case before the clock starts (its mode computation is printed
 separately; ``OPENBLAS_NUM_THREADS=1`` matters: the eigen solver is ~10x slower with threads fighting
 over 2 busy cores).  The machine is shared (2 cores, other jobs): medians of a few repetitions,
 process CPU time printed alongside.
@@ -49,6 +52,13 @@ def _cpu() -> str:
     except OSError:
         pass
     return platform.processor() or "unknown CPU"
+
+
+def _load() -> str:
+    try:
+        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:
+        return "unknown"
 
 
 def _scenario(radius: float, cant_mm: float, duration: float, flexible: bool = False) -> Scenario:
@@ -118,9 +128,13 @@ def main(argv=None) -> int:
     unknown = sorted(set(kinds) - {"rigid", "flexible"})
     if unknown:
         parser.error(f"unknown track kind(s) {unknown}; known: rigid, flexible")
-    print(f"bench/vehicle.py on {_cpu()}, {platform.python_version()}, dt = 7e-5 s, 50 km/h, "
-          f"{args.duration:g} s simulated x {args.repeat}")
+    import exudyn
+
+    print(f"bench/vehicle.py on {_cpu()}, {platform.python_version()}, Exudyn {exudyn.__version__} "
+          f"({exudyn._compiledModuleName}), dt = 7e-5 s, 50 km/h, {args.duration:g} s simulated x "
+          f"{args.repeat}, load average {_load()}")
     cases = [("tangent", float("inf"), 0.0), ("R300 cant 100 mm", 300.0, 100.0)]
+    per_step_us = {}
     for kind in kinds:
         flexible = kind == "flexible"
         for label, radius, cant in cases:
@@ -139,6 +153,15 @@ def main(argv=None) -> int:
                       f"Jacobians {med['jacobians_per_1000_steps']:.1f} per 1000 steps"
                       + (f", rail iterations {med['rail_iterations_per_evaluation']:.2f}/evaluation, "
                          f"build {med['build_time']:.1f} s" if flexible else ""))
+                per_step_us[(kind, label, scheme)] = (med["wall_per_second"], med["cpu_per_second"])
+    if len(kinds) == 2:
+        ratios = []
+        for label, _, _ in cases:
+            for scheme in ("residual", "per_step"):
+                flex, rigid = per_step_us[("flexible", label, scheme)], per_step_us[("rigid", label, scheme)]
+                ratios.append(f"{label} creep={scheme} {flex[0] / rigid[0]:.2f} "
+                              f"(cpu {flex[1] / rigid[1]:.2f})")
+        print("per-step cost ratio flexible / rigid (wall): " + ", ".join(ratios))
     return 0
 
 

@@ -106,6 +106,7 @@ __all__ = [
     "rotation_vector_coefficients",
     "rotation_vector_matrix",
     "state_changed",
+    "node_generalized_forces",
 ]
 
 NODE_RXYZ = 0             # Exudyn NodeRigidBodyRxyz: angles, angle rates
@@ -348,6 +349,52 @@ def _body_state(q, qd, qref, idx, kind, R, p, v, w):
         wl2 = qd[idx[5]]
         for j in range(3):
             w[j] = R[j, 0] * wl0 + R[j, 1] * wl1 + R[j, 2] * wl2
+
+
+@njit(cache=True)
+def node_generalized_forces(q, qref, ws_index, ws_kind, generalized, applied, R, out):
+    """Generalized forces on rigid-body node coordinates from global forces and torques.
+
+    For wheelset node i (``ws_index`` (n_ws, 6), ``ws_kind`` as ``contact_kernel``) with the force F and
+    the torque tau about its centre, global (``generalized[i]`` = (F, tau), ``contact_kernel``'s
+    ``out_gen``): out[6 i : 6 i + 3] = F (the position coordinates are global displacements) and
+    out[6 i + 3 : 6 i + 6] = J^T tau, J the map from the rotation coordinates' velocities to the global
+    angular velocity (the one ``_body_state`` uses): the rotation matrix R for a rotation-vector
+    (Lie-group) node, whose velocities are body-frame angular velocities, and G = [e_x, Rx e_y, Rx Ry e_z]
+    for an Rxyz node (virtual work tau . omega = (J^T tau) . dq/dt).  These are what Exudyn's
+    ``LoadForceVector`` / ``LoadTorqueVector`` (bodyFixed = False) at the node's point add (checked in
+    tests/unit/test_contact_adapter.py).  applied (n_a, 3): global forces on further nodes' position
+    coordinates, out[6 (n_ws + j) : 6 (n_ws + j) + 3], their rotation rows 0.  R (3, 3): workspace.
+    """
+    n_ws = ws_index.shape[0]
+    for i in range(n_ws):
+        idx = ws_index[i]
+        o = 6 * i
+        for j in range(3):
+            out[o + j] = generalized[i, j]
+        t0 = generalized[i, 3]
+        t1 = generalized[i, 4]
+        t2 = generalized[i, 5]
+        a0 = qref[idx[3]] + q[idx[3]]
+        a1 = qref[idx[4]] + q[idx[4]]
+        a2 = qref[idx[5]] + q[idx[5]]
+        if ws_kind[i] == NODE_RXYZ:
+            c0 = math.cos(a0)
+            s0 = math.sin(a0)
+            c1 = math.cos(a1)
+            s1 = math.sin(a1)
+            out[o + 3] = t0
+            out[o + 4] = c0 * t1 + s0 * t2
+            out[o + 5] = s1 * t0 - c1 * s0 * t1 + c0 * c1 * t2
+        else:
+            rotation_vector_matrix(a0, a1, a2, R)
+            for j in range(3):
+                out[o + 3 + j] = R[0, j] * t0 + R[1, j] * t1 + R[2, j] * t2
+    for k in range(applied.shape[0]):
+        o = 6 * (n_ws + k)
+        for j in range(3):
+            out[o + j] = applied[k, j]
+            out[o + 3 + j] = 0.0
 
 
 @njit(cache=True)

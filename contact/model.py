@@ -102,9 +102,19 @@ class CouplingOptions:
         issue #4): both schemes stable; steady curving R = 300 m at 60 km/h identical to 0.02 %; a
         139 Hz, 20 um rail irregularity gives wheel-load, lateral and longitudinal creep-force
         fluctuations that differ by 0.2 %, 0.6 % and 1.2 % rms; "per_step" needs ~30 % fewer Newton
-        iterations in curves and ~25 % less wall time.  On a flexible rail the creep forces are always
-        solved together with the rail motion in the evaluations that run FASTSIM (every one with
-        "residual", the step's first with "per_step"; ``flexible_contact_kernel``).
+        iterations in curves and ~25 % less wall time.  Measured again for the default (issue 10,
+        2026-12-17, per_step against residual, all 8 wheels, tread + flange): on the default scenario
+        (rigid, R = 300 m, 60 m), the paper's R = 300 m alignment on rigid track (160 m) and the default
+        alignment on flexible track with and without random irregularity, creep forces 0.11-0.74 % RMS
+        apart (0.2-1.2 % of their dynamic part; the worst single wheel 3.6 %, a lateral force of ~1 kN),
+        friction power 0.04-0.14 %, wheel loads 0.07-0.58 %; inner-rail wear per one-third-octave band
+        from 30 mm to 1 m within 0.16 dB on rigid track and 0.29 dB on rough flexible track (on smooth
+        flexible track 0.3 dB from 79 mm up, 1-3 dB in the 32-63 mm bands whose level lies 65-72 dB
+        below the sleeper-passing band); "per_step" 1.18 against 2.43 Newton iterations per step in the
+        curve and 5-7 % / 38 % less CPU time per step (tangent / R = 300 m, bench/vehicle.py).  On a
+        flexible rail the creep forces are always solved together with the rail motion in the
+        evaluations that run FASTSIM (every one with "residual", the step's first with "per_step";
+        ``flexible_contact_kernel``).
     integrator : str  "generalized_alpha" (Chung & Hulbert 1993, numerical damping set by
         ``spectral_radius``) or "trapezoidal" (Newmark beta = 1/4, gamma = 1/2: no numerical damping).
     spectral_radius : float  rho_inf of the generalized-alpha method, in [0, 1] [-].
@@ -338,6 +348,8 @@ class ContactModel:
         # step-compliant (flexible) rail: implicit contact-rail solve in every evaluation
         self.compliant = bool(getattr(self.rail, "step_compliant", False))
         self.rail_force = np.zeros((n, 2, 2))
+        self._rail_positions = np.zeros((n, 2))       # workspace of _predict_rail
+        self._rail_commit_forces = np.zeros((n, 2, 2))  # workspace of commit_step
         self._spar = np.array([self.options.rail_tolerance, float(self.options.rail_max_iterations)])
         self._sout = np.zeros(N_SOUT)
         self._rail_predicted = False   # the rail's step prediction matches the current step
@@ -412,8 +424,9 @@ class ContactModel:
         """The rail's step prediction at the wheels' end-of-step positions: the latest contact arc
         lengths advanced by the wheelset speed over one step (the contact point of either wheel moves
         along the centre-line coordinate at the wheelset centre's forward speed)."""
-        dt = self.options.time_step
-        positions = self.s_guess[:, 0:2] + dt * self.wheelsets[:, W_SPEED][:, None]
+        positions = self._rail_positions  # no per-step allocation (the rail copies what it keeps)
+        np.multiply(self.wheelsets[:, W_SPEED, None], self.options.time_step, out=positions)
+        np.add(self.s_guess[:, 0:2], positions, out=positions)
         self.rail.begin_step(positions)
         self._rail_predicted = True
 
@@ -435,7 +448,10 @@ class ContactModel:
         when no step is open, e.g. at the solver's initial post-step call)."""
         if not (self.compliant and self._rail_step_open):
             return False
-        self.rail.commit(self.rail_contact_forces())
+        forces = self._rail_commit_forces  # rail_contact_forces() without the per-step allocation
+        np.sum(self.contacts[:, :, :, C_TY:C_TZ + 1], axis=2, out=forces)
+        np.negative(forces, out=forces)
+        self.rail.commit(forces)
         self._rail_step_open = False
         self._rail_predicted = False  # the next evaluation belongs to the next step
         self.rail_statistics["steps"] += 1

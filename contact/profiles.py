@@ -47,6 +47,7 @@ __all__ = [
     "incline",
     "load",
     "by_name",
+    "named_or_file",
     "KNOWN_PROFILES",
 ]
 
@@ -594,3 +595,11 @@ def by_name(name: str) -> Profile:
         raise ValueError(f"unknown profile name {name!r}; known names: {', '.join(sorted(KNOWN_PROFILES))}"
                          f"{suggestion}")
     return KNOWN_PROFILES[key]()
+
+
+def named_or_file(name_or_path: str, kind: str) -> Profile:
+    """A standard profile by name (`by_name`) or, for any other string, the profile file it names (`load`
+    with this project's conventions: mm, y positive to the field side, z up). kind : "wheel" or "rail"."""
+    if isinstance(name_or_path, str) and name_or_path.strip().lower() in KNOWN_PROFILES:
+        return by_name(name_or_path)
+    return load(name_or_path, kind=kind)

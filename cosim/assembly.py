@@ -140,7 +140,8 @@ class Simulation:
     model : ContactModel ; alignment : Alignment ; tables : ContactTables ; limits : SafetyLimits ;
     options : CouplingOptions ; params : VehicleParams ; speed : float [m/s] ;
     settle_time : float  Unlogged settling time before the logged run [s].
-    controller : the PI speed controller ; traction : (1, 3) array returned by the traction load.
+    controller : the PI speed controller ; traction : (3,) global force on the car body [N], read at
+        every contact evaluation (``ContactAdapter.applied_forces``).
     rail : track_models.flexible_rail.FlexibleRail or None  The flexible rails (None: rigid track).
     """
 
@@ -210,7 +211,6 @@ def build_simulation(scenario, rail_vertical_profile=None, options: CouplingOpti
         "rest").
     """
     import exudyn as exu
-    import exudyn.itemInterface as eii
 
     from contact import profiles
     from track_models.alignment import Alignment
@@ -247,9 +247,8 @@ def build_simulation(scenario, rail_vertical_profile=None, options: CouplingOpti
     s_end = scenario.run_distance + 5.0
     table = track_table(alignment, s_start - car_length - 5.0, s_end)
 
-    wheel = profiles.by_name(scenario.contact.wheel_profile)
-    rail = profiles.by_name(track.rail_profile) if track.rail_profile in ("chn60", "uic60") else \
-        profiles.load(track.rail_profile)
+    wheel = profiles.named_or_file(scenario.contact.wheel_profile, kind="wheel")
+    rail = profiles.named_or_file(track.rail_profile, kind="rail")
     tables = build_contact_tables(wheel, rail, rail_inclination=track.rail_inclination,
                                   gauge=track.gauge, wheel_radius=params.wheel_radius,
                                   young_modulus=scenario.contact.young_modulus,
@@ -300,11 +299,10 @@ def build_simulation(scenario, rail_vertical_profile=None, options: CouplingOpti
             model.set_rail_forces(static_rail_force)
         return model
 
-    adapter = ContactAdapter(mbs, [h.marker for h in handles], factory, handles)
-    traction = np.zeros(3)
-    mbs.AddLoad(eii.LoadForceVector(markerNumber=car.car_body.marker, bodyFixed=False,
-                                    loadVectorUserFunction=lambda mbs_, t, v: traction,
-                                    visualization=eii.VLoadForceVector(show=False)))
+    # the traction force on the car body rides on the contact's force object (no Python load function)
+    adapter = ContactAdapter(mbs, [h.marker for h in handles], factory, handles,
+                             applied_force_nodes=(car.car_body.node,))
+    traction = adapter.applied_forces[0]
     mbs.Assemble()
     model = adapter.bind()
     limits = SafetyLimits.from_tables(tables, scenario.operation.friction, speed * options.time_step,
@@ -322,9 +320,14 @@ def build_simulation(scenario, rail_vertical_profile=None, options: CouplingOpti
 def _flexible_rail(scenario, options: CouplingOptions, s_from: float, s_to: float):
     """The two flexible rails of ``scenario`` covering wheel contacts from s_from to s_to [m] (the
     leading wheelset may overrun s_to by the speed controller's 0.5 % and its contact lies up to a
-    few mm ahead of its centre: 1 % + 1 m of slack), plus ``track.rail_length_margin`` at each end."""
+    few mm ahead of its centre: 1 % + 1 m of slack), plus ``track.rail_length_margin`` at each end;
+    with ``track.rail_model = "window"`` (default) rings of whole bays under the car, the margin
+    beyond its outermost wheels each way (``track_models.rail_window``), s_from .. s_to only anchoring
+    their sleeper grid."""
     from track_models import sections
     from track_models.flexible_rail import FlexibleRail, FlexibleRailParams
+    from track_models.rail_window import RailWindow
+    from vehicle_models.parameter_sets import by_name
 
     track = scenario.track
     rail_params = FlexibleRailParams(
@@ -333,7 +336,11 @@ def _flexible_rail(scenario, options: CouplingOptions, s_from: float, s_to: floa
         radius=track.radius, direction=track.direction, s_start=s_from - 1.0,
         s_end=s_to + 0.01 * abs(s_to) + 1.0, margin=track.rail_length_margin,
         max_frequency=track.rail_modes_max_frequency, time_step=options.time_step)
-    return FlexibleRail(rail_params)
+    if track.rail_model == "full":
+        return FlexibleRail(rail_params)
+    car = by_name(scenario.vehicle.parameter_set, scenario.vehicle.load_case)
+    # first to last wheelset, plus 0.1 m for the contacts' longitudinal offsets and wheelset motion
+    return RailWindow(rail_params, wheel_span=car.bogie_centre_distance + car.wheelbase + 0.1)
 
 
 def simulation_settings(options: CouplingOptions, end_time: float, n_steps: int):

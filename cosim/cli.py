@@ -2,22 +2,27 @@
 
     cosim run SCENARIO.toml [--out DIR] [--set key=value ...]
     cosim sweep SWEEP.toml [--workers N | --scheduler tcp://HOST:8786] [--out DIR]
+    cosim multipass SCENARIO.toml [--out DIR] [--resume | --restart] ...
     cosim post RUN.h5 [--out DIR]
     cosim check [RESULTS]
     cosim inspect RUN.h5
     cosim schema [--scenario | --log]
 
-User errors (bad scenario, bad run log or result file, a bad option value, a failed run) print one line
-``cosim: error: ...`` on stderr and exit with status 2; a traceback means a bug. The simulation
-(`cosim.simulation`), the post-processing (`cosim.post`) and the paper check (`cosim.paper_check`) are
-imported inside their subcommands, so the other subcommands work while one of them is missing or
-broken. Files are read and written through their format modules (`cosim.log`, `cosim.files`).
+Every command that writes holds its output folder exclusively and commits complete results only
+(`cosim.outdir`); SIGINT and SIGTERM end it with one line, status 130 / 143, keeping the work done
+(`cosim.interrupts`). User errors (bad scenario, bad run log or result file, a bad option value, a
+failed run) print one line ``cosim: error: ...`` on stderr and exit with status 2; a traceback means a
+bug. The simulation (`cosim.simulation`), the post-processing (`cosim.post`) and the paper check
+(`cosim.paper_check`) are imported inside their subcommands, so the other subcommands work while one
+of them is missing or broken. Files are read and written through their format modules (`cosim.log`,
+`cosim.files`).
 """
 from __future__ import annotations
 
 import argparse
 import json
 import logging
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -47,28 +52,62 @@ def _out(text: str = "") -> None:
     sys.stdout.write(text + "\n")
 
 
+def _identity_fields(run_h5: Path) -> dict[str, Any]:
+    from cosim.files import run_identity
+
+    return {"run_log": run_identity(run_h5)}
+
+
 def _run_one(scenario, out_dir: Path, post: bool, progress: bool) -> dict[str, Any]:
-    """Run one scenario into out_dir/run.h5, then post-process into out_dir if cosim.post is available."""
+    """Run one scenario into out_dir/run.h5, then post-process into out_dir if cosim.post is available.
+
+    Everything is written in the folder's staging area and committed together with its manifest only
+    when complete (`cosim.outdir`): a failed or interrupted run leaves the previous results untouched.
+    """
+    from cosim.outdir import OutputFolder
+
     run = _import("cosim.simulation", "run", "run")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    run_h5 = Path(run(scenario, out_dir / "run.h5", progress=progress))
-    result: dict[str, Any] = {"name": scenario.name, "run": str(run_h5), "summary": None}
-    if post:
-        try:
-            post_run = _import("cosim.post", "post_run", "post")
-        except CosimError as e:
-            logger.warning("%s; run log written, post-processing skipped", e)
-            result["post_error"] = str(e)
-        else:
-            result["summary"] = post_run(run_h5, out_dir)
+    with OutputFolder(out_dir, "run") as folder:
+        staged = Path(run(scenario, folder.staging / "run.h5", progress=progress))
+        result: dict[str, Any] = {"name": scenario.name, "run": str(out_dir / staged.name), "summary": None}
+        if post:
+            try:
+                post_run = _import("cosim.post", "post_run", "post")
+            except CosimError as e:
+                logger.warning("%s; run log written, post-processing skipped", e)
+                result["post_error"] = str(e)
+            else:
+                result["summary"] = post_run(staged, folder.staging)
+        folder.commit({"scenario": scenario.name, **_identity_fields(staged)})
     return result
 
 
+def _point_complete(scenario, out_dir: Path, post: bool) -> bool:
+    """Whether a sweep point's folder holds the committed, verified results of exactly this scenario."""
+    from cosim.files import input_hash, read_manifest, run_identity
+    from cosim.log import git_commit, package_version
+
+    try:
+        manifest = read_manifest(out_dir)
+        if manifest is None or manifest.get("command") != "run" or "run.h5" not in manifest["files"]:
+            return False
+        if post and "summary.json" not in manifest["files"]:
+            return False
+        identity = run_identity(out_dir / "run.h5")
+    except CosimError:
+        return False
+    expected = input_hash(scenario.to_toml(), package_version(), git_commit())
+    return identity == manifest.get("run_log") and identity["input_hash"] == expected
+
+
 def _sweep_worker(scenario, out_dir: str, post: bool) -> dict[str, Any]:
-    """One sweep point in a worker process: never raises, reports errors as data."""
+    """One sweep point in a worker process: never raises (but for an interrupt), reports errors as data."""
+    import cosim.interrupts as interrupts
+
     try:
         return {"status": "ok", **_run_one(scenario, Path(out_dir), post, progress=False)}
     except Exception as e:  # a failed point must not stop the other points of the sweep
+        interrupts.raise_if_received()  # ... but an interrupt wrapped by Exudyn into an error does
         return {"status": "failed", "name": scenario.name, "error": f"{type(e).__name__}: {e}"}
 
 
@@ -83,6 +122,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     if overrides:
         scenario = scenario.with_overrides(overrides)
     out_dir = Path(args.out) if args.out else RESULTS / scenario.name
+    from cosim.limits import check as check_limits
+
+    check_limits(scenario, out_dir)  # physics and size limits, before anything is written
     logger.info("running %s: %.1f m at %.1f km/h, %d steps", scenario.name, scenario.run_distance,
                 scenario.operation.speed_kmh, scenario.n_steps)
     result = _run_one(scenario, out_dir, post=not args.no_post, progress=not args.quiet)
@@ -95,13 +137,60 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    from cosim.files import write_sweep_index
+    from cosim.outdir import OutputFolder
     from cosim.scenario import load_sweep
 
     scenarios = load_sweep(args.sweep)
+    names = [s.name for s in scenarios]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:  # two points in one folder would be two writers on one file
+        raise CosimError(f"{args.sweep}: grid points share the folder name(s) {', '.join(duplicates)}; "
+                         f"make the grid values distinct")
     out_root = Path(args.out) if args.out else RESULTS / Path(args.sweep).stem
-    out_root.mkdir(parents=True, exist_ok=True)
-    jobs = [(s, str(out_root / s.name), not args.no_post) for s in scenarios]
-    logger.info("sweep %s: %d scenarios into %s", args.sweep, len(jobs), out_root)
+    from cosim.limits import check as check_limits
+
+    for s in scenarios:  # every point before the first runs
+        check_limits(s, out_root)
+    with OutputFolder(out_root, "sweep") as root:  # a second sweep into this --out is refused here
+        results: list[dict[str, Any] | None] = [None] * len(scenarios)
+        jobs = []
+        for i, s in enumerate(scenarios):
+            if _point_complete(s, out_root / s.name, not args.no_post):
+                results[i] = {"status": "ok", "name": s.name, "run": str(out_root / s.name / "run.h5"),
+                              "resumed": True}
+            else:
+                jobs.append((i, (s, str(out_root / s.name), not args.no_post)))
+        logger.info("sweep %s: %d scenarios into %s, %d complete already", args.sweep, len(scenarios),
+                    out_root, len(scenarios) - len(jobs))
+        interrupted = None
+        try:
+            _sweep_run(args, jobs, results)
+        except KeyboardInterrupt as e:
+            interrupted = e
+        done = [r if r is not None else {"status": "not run", "name": s.name}
+                for r, s in zip(results, scenarios, strict=True)]
+        write_sweep_index(root.staging / "sweep.json", args.sweep, done)
+        root.commit({"sweep": str(args.sweep), "points": names})
+    index = out_root / "sweep.json"
+    if interrupted is not None:
+        raise interrupted
+    width = max(len(r["name"]) for r in done)
+    for r in done:
+        status = "ok*" if r.get("resumed") else r["status"]
+        _out(f"{r['name']:{width}s}  {status:6s}  {r.get('run') or r.get('error')}")
+    failed = [r for r in done if r["status"] != "ok"]
+    _out(f"sweep index: {index}" + (" (* complete before, skipped)" if any(r.get("resumed") for r in done)
+                                    else ""))
+    if failed:
+        raise CosimError(f"{len(failed)} of {len(done)} sweep scenarios failed (see {index})")
+    return 0
+
+
+def _sweep_run(args: argparse.Namespace, jobs: list, results: list) -> None:
+    """Run the sweep points `jobs` [(index, job)], filling `results`; stops at the first interrupt."""
+    if not jobs:
+        return
     if args.scheduler:
         try:
             from dask.distributed import Client
@@ -109,36 +198,51 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             raise CosimError(f"--scheduler needs dask.distributed, which is not installed ({e}); "
                              f"install 'dask[distributed]' or use --workers N") from None
         with Client(args.scheduler) as client:
-            futures = [client.submit(_sweep_worker, *job, pure=False) for job in jobs]
-            results = client.gather(futures)
+            futures = [client.submit(_sweep_worker, *job, pure=False) for _, job in jobs]
+            try:
+                for (i, _), result in zip(jobs, client.gather(futures), strict=True):
+                    results[i] = result
+            except KeyboardInterrupt:
+                client.cancel(futures)
+                raise
     elif args.workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures import ProcessPoolExecutor, as_completed
 
-        with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            results = list(pool.map(_sweep_worker, *zip(*jobs, strict=True)))
+        pool = ProcessPoolExecutor(max_workers=args.workers)
+        try:
+            futures = {pool.submit(_sweep_worker, *job): i for i, job in jobs}
+            for future in as_completed(futures):
+                results[futures[future]] = future.result()
+        except BaseException:
+            # stop now: cancel what has not started, and end the running points (their folders keep
+            # the previous results, `cosim.outdir`)
+            processes = list((pool._processes or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:
+                if process.is_alive():
+                    process.terminate()
+            for process in processes:
+                process.join(timeout=10)
+            raise
+        pool.shutdown()
     else:
-        results = [_sweep_worker(*job) for job in jobs]
-    from cosim.files import write_sweep_index
-
-    index = write_sweep_index(out_root / "sweep.json", args.sweep, results)
-    width = max(len(r["name"]) for r in results)
-    for r in results:
-        _out(f"{r['name']:{width}s}  {r['status']:6s}  {r.get('run') or r.get('error')}")
-    failed = [r for r in results if r["status"] != "ok"]
-    _out(f"sweep index: {index}")
-    if failed:
-        raise CosimError(f"{len(failed)} of {len(results)} sweep scenarios failed (see {index})")
-    return 0
+        for i, job in jobs:
+            results[i] = _sweep_worker(*job)
 
 
 def cmd_post(args: argparse.Namespace) -> int:
     from cosim.log import open_run
+    from cosim.outdir import OutputFolder
 
     with open_run(args.run) as log:  # a clear RunLogError before post-processing starts
         run_h5 = log.path
     post_run = _import("cosim.post", "post_run", "post")
     out_dir = Path(args.out) if args.out else run_h5.parent
-    summary = post_run(run_h5, out_dir)
+    with OutputFolder(out_dir, "post") as folder:
+        summary = post_run(run_h5, folder.staging)
+        beside = out_dir.resolve() == run_h5.parent.resolve()
+        fields = {**_identity_fields(run_h5), "run_path": run_h5.name if beside else str(run_h5.resolve())}
+        folder.commit(fields, keep=[run_h5.name] if beside else [])
     _out(f"results: {out_dir}/")
     if isinstance(summary, dict):
         _out(json.dumps(summary, indent=2, default=str))
@@ -152,11 +256,13 @@ def cmd_multipass(args: argparse.Namespace) -> int:
     overrides = parse_sets(args.set)
     if overrides:
         scenario = scenario.with_overrides(overrides)
+    from cosim.limits import check as check_limits
+
+    check_limits(scenario, out_dir := Path(args.out) if args.out else RESULTS / scenario.name / "multipass")
     multipass = _import("cosim.post.evolution", "multipass", "multipass")
     params_cls = _import("cosim.post.evolution", "MultipassParams", "multipass")
     post_multipass = _import("cosim.post.report", "post_multipass", "multipass")
-    # `cosim check` reads results/<name>/multipass/multipass.h5 (cosim.paper_check).
-    out_dir = Path(args.out) if args.out else RESULTS / scenario.name / "multipass"
+    # `cosim check` reads results/<name>/multipass/multipass.h5 (cosim.paper_check): out_dir above
     for option, value in (("--vehicles", args.vehicles), ("--initial-vehicles", args.initial_vehicles)):
         q.integer(option, value, minimum=1)
     for option, value in (("--resimulate-floor-um", args.resimulate_floor_um),
@@ -170,13 +276,23 @@ def cmd_multipass(args: argparse.Namespace) -> int:
     def runner(scenario, out, **kw):  # multipass shows its own progress bar over vehicles
         return run_scenario(scenario, out, progress=False, **kw)
 
-    result = multipass(scenario, out_dir, params, runner=runner, progress=not args.quiet)
-    post_multipass(result, out_dir, speed=scenario.operation.speed)
+    from cosim.outdir import OutputFolder
+
+    with OutputFolder(out_dir, "multipass") as folder:  # one multi-pass per folder
+        # multipass.h5 is checkpointed in place after every update (cosim.post.evolution); the figures
+        # and table are staged and committed with the manifest
+        result = multipass(scenario, out_dir, params, runner=runner, progress=not args.quiet,
+                           resume=args.resume, restart=args.restart)
+        post_multipass(result, folder.staging, speed=scenario.operation.speed)
+        runs = [str(p.relative_to(out_dir)) for p in sorted((out_dir / "runs").glob("pass_*.h5"))]
+        folder.commit({"scenario": scenario.name}, keep=["multipass.h5", *runs])
     _out(f"multipass results: {out_dir}/ (multipass.h5, figures/corrugation_grade.png)")
     return 0
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    if not Path(args.results).is_dir():
+        raise CosimError(f"results folder not found: {args.results}")
     check = _import("cosim.paper_check", "check", "check")
     result = check(Path(args.results))
     if hasattr(result, "to_markdown"):
@@ -264,6 +380,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--update-floor-um", type=float, default=0.1, metavar="UM",
                    help="largest profile change of an update while the corrugation is smaller [um] "
                         "(default 0.1)")
+    again = p.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true",
+                       help="continue the updates an interrupted or stopped multi-pass kept in "
+                            "multipass.incomplete.h5 (same scenario and options)")
+    again.add_argument("--restart", action="store_true",
+                       help="discard such kept updates and start over")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_multipass)
 
@@ -298,13 +420,34 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as e:  # argparse exits on --help and on usage errors (status 2)
         return int(e.code or 0)
     _configure_logging(getattr(args, "verbose", 0))
+    import cosim.interrupts as interrupts
+
+    previous = interrupts.install()
     try:
         q.integer("--workers", getattr(args, "workers", 1), minimum=1)
         return int(args.func(args) or 0)
     except (CosimError, q.ParameterError) as e:  # ScenarioError, RunLogError, a bad option, ...: user-facing
+        if interrupts.received():  # an interrupt that a library wrapped into an error
+            kept = getattr(e, "path", "")  # MultipassStopped: where the completed updates are
+            return _interrupted(interrupts.received(),
+                                f"{e.vehicles} vehicles done kept in {kept}; continue with --resume"
+                                if kept else "")
         message = " ".join(str(e).split())  # one line, whatever the message holds
         sys.stderr.write(f"cosim: error: {message}\n")
         return EXIT_USER_ERROR
+    except OSError as e:  # the machine refused: full disk (ENOSPC), read-only or vanished folder, ...
+        if interrupts.received():
+            return _interrupted(interrupts.received())
+        sys.stderr.write(f"cosim: error: {' '.join(str(e).split())}\n")
+        return EXIT_USER_ERROR
     except KeyboardInterrupt:
-        sys.stderr.write("cosim: interrupted\n")
-        return 130
+        return _interrupted(interrupts.received() or "SIGINT")
+    finally:
+        interrupts.restore(previous)  # an in-process caller (tests) gets its handlers back
+
+
+def _interrupted(signal_name: str, detail: str = "") -> int:
+    """One line for an interrupt; exit status 128 + the signal number (130 SIGINT, 143 SIGTERM)."""
+    detail = detail or "completed results were kept, unfinished ones discarded"
+    sys.stderr.write(f"cosim: interrupted ({signal_name}); {detail}\n")
+    return 128 + int(getattr(signal, signal_name, signal.SIGINT))

@@ -14,6 +14,11 @@ One writer and one reader per small result file (the HDF5 ones have their own mo
   `Summary.get` / `Summary.number` name the file and the missing or bad key;
 * ``table_growth.csv`` of `post_run` (G_c curves): `GROWTH_TABLE`, `read_growth_table`;
 * ``sweep.json``, the index of ``cosim sweep``: `write_sweep_index`, `read_sweep_index`;
+* ``manifest.json``, written last into every committed output folder (`cosim.outdir`):
+  `write_manifest`, `read_manifest`; `input_hash` (resolved scenario TOML + package version + git
+  commit) and `run_identity` (that hash and the creation time of a ``run.h5``) tie results to their
+  log, and `read_summary` refuses a ``summary.json`` whose folder's manifest does not name the
+  ``run.h5`` beside it;
 * `write_csv` writes the other CSV tables; `embedded_scenario` reads the resolved scenario stored as
   TOML text in ``run.h5`` and ``multipass.h5``; `OpenHDF5` is the base of their open-file objects.
 
@@ -23,6 +28,8 @@ Unreadable or malformed result files raise `cosim.errors.ResultsError` naming th
 from __future__ import annotations
 
 import csv
+import datetime
+import hashlib
 import json
 import math
 import os
@@ -54,6 +61,12 @@ __all__ = [
     "read_growth_table",
     "write_sweep_index",
     "read_sweep_index",
+    "MANIFEST",
+    "input_hash",
+    "run_identity",
+    "write_manifest",
+    "read_manifest",
+    "check_belongs",
 ]
 
 PARTIAL_SUFFIX = ".partial"
@@ -177,8 +190,12 @@ def write_summary(path: str | Path, summary: Mapping) -> Path:
 
 
 def read_summary(path: str | Path) -> Summary:
-    """Read a ``summary.json``; ResultsError naming the file if it is unreadable or not a JSON object."""
+    """Read a ``summary.json``; ResultsError naming the file if it is unreadable or not a JSON object, or
+    if a ``run.h5`` lies beside it and the folder's manifest does not tie the summary to that log
+    (`check_belongs`: a stale summary of an earlier run must not be read as this run's result)."""
     path = Path(path)
+    if (path.parent / "run.h5").is_file():
+        check_belongs(path, path.parent / "run.h5")
     try:
         data = json.loads(path.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -236,3 +253,78 @@ def read_sweep_index(path: str | Path) -> dict:
         if not isinstance(entry, Mapping) or "name" not in entry or "status" not in entry:
             raise ResultsError(f"{path}: results[{i}] must be an object with 'name' and 'status'")
     return dict(data)
+
+
+# --------------------------------------------------------------------------------------------------
+# manifest.json (cosim.outdir)
+
+#: The manifest of a committed output folder, written last (`cosim.outdir.OutputFolder.commit`).
+MANIFEST = "manifest.json"
+MANIFEST_FORMAT = 1
+
+
+def input_hash(scenario_toml: str, package_version: str, git_commit: str) -> str:
+    """SHA-256 of what determines a run: the resolved scenario TOML, the package version, the commit."""
+    text = "\0".join((scenario_toml, package_version, git_commit))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def run_identity(run_h5: str | Path) -> dict[str, str]:
+    """{"input_hash", "created_utc"} of a run log, read from its root attributes.
+
+    Raises ResultsError naming the file if it is not a readable run log with those attributes.
+    """
+    import h5py
+
+    run_h5 = Path(run_h5)
+    try:
+        with h5py.File(run_h5, "r") as h5:
+            attrs = {k: h5.attrs[k]
+                     for k in ("scenario_toml", "package_version", "git_commit", "created_utc")}
+    except (OSError, KeyError) as exc:
+        raise ResultsError(f"{run_h5}: not a readable run log with provenance attributes ({exc})") from None
+    text = {k: v.decode() if isinstance(v, bytes) else v for k, v in attrs.items()}
+    if not all(isinstance(v, str) for v in text.values()):
+        raise ResultsError(f"{run_h5}: provenance attributes must be strings")
+    return {"input_hash": input_hash(text["scenario_toml"], text["package_version"], text["git_commit"]),
+            "created_utc": text["created_utc"]}
+
+
+def write_manifest(folder: str | Path, fields: Mapping[str, Any], files: Iterable[str]) -> Path:
+    """Write ``folder/manifest.json``: the given fields, the file list and ``complete = true``."""
+    data = {"format": MANIFEST_FORMAT, **fields, "files": sorted(files), "complete": True,
+            "written_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")}
+    return write_text_atomic(Path(folder) / MANIFEST, json.dumps(data, indent=2, default=str) + "\n")
+
+
+def read_manifest(folder: str | Path) -> dict | None:
+    """The manifest of a folder, None if it has none; ResultsError if it is unreadable or malformed."""
+    path = Path(folder) / MANIFEST
+    if not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ResultsError(f"{path}: not a readable manifest ({exc})") from None
+    if (not isinstance(data, Mapping) or data.get("format") != MANIFEST_FORMAT
+            or data.get("complete") is not True or not isinstance(data.get("files"), list)):
+        raise ResultsError(f"{path}: not a complete cosim manifest (format {MANIFEST_FORMAT})")
+    return dict(data)
+
+
+def check_belongs(result: str | Path, run_h5: str | Path) -> None:
+    """ResultsError unless the folder of `result` has a manifest listing it and naming `run_h5`'s identity."""
+    result, run_h5 = Path(result), Path(run_h5)
+    folder = result.parent
+    manifest = read_manifest(folder)
+    hint = f"rerun `cosim post {run_h5}`"
+    if manifest is None:
+        raise ResultsError(f"{result}: no {MANIFEST} in {folder}: not known to belong to {run_h5.name} "
+                           f"beside it (an interrupted or pre-manifest run); {hint}")
+    if result.name not in manifest["files"]:
+        raise ResultsError(f"{result}: not part of the result set of {folder / MANIFEST} "
+                           f"(left from an earlier run); {hint}")
+    logged = manifest.get("run_log")
+    if not isinstance(logged, Mapping) or dict(logged) != run_identity(run_h5):
+        raise ResultsError(f"{result}: was computed from another run log than {run_h5} "
+                           f"(input hash or creation time differ); {hint}")

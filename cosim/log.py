@@ -55,7 +55,7 @@ import numpy as np
 import cosim.schema as schema
 import quantities as q
 from cosim.errors import RunLogError
-from cosim.files import OpenHDF5, discard, embedded_scenario, partial_path, publish
+from cosim.files import OpenHDF5, discard, embedded_scenario, input_hash, partial_path, publish
 from cosim.version import __version__
 
 logger = logging.getLogger(__name__)
@@ -67,7 +67,7 @@ CONTACTS: tuple[tuple[int, str], ...] = tuple((i, side) for i in schema.WHEELSET
 # (random) data the files are 1.72, 1.54 and 2.35 kB/step. lzf is the cheaper of the two codecs.
 DEFAULT_COMPRESSION = "lzf"
 _COMPRESSION_OPTS = {"lzf": None, "gzip": 1, None: None}
-_RESERVED_ATTRIBUTES = ("schema_version", "complete", "created_utc", "scenario_toml")
+_RESERVED_ATTRIBUTES = ("schema_version", "complete", "created_utc", "scenario_toml", "input_hash")
 
 
 @functools.lru_cache(maxsize=1)
@@ -214,6 +214,7 @@ class RunLogWriter:
             "random_seed": int(seed),
             "complete": False,
         }
+        attributes["input_hash"] = input_hash(text, attributes["package_version"], attributes["git_commit"])
         for key, value in meta.items():
             if not isinstance(value, (str, int, float, bool, np.number, np.bool_)):
                 raise RunLogError(f"metadata {key!r} must be a string, number or bool, "
@@ -448,6 +449,9 @@ class RunLogWriter:
 # reading
 
 
+_SCHEMA_PATHS = frozenset(p for p, _ in schema.all_datasets())
+
+
 def _attribute(value: Any) -> Any:
     if isinstance(value, bytes):
         return value.decode()
@@ -474,7 +478,7 @@ class RunLog(OpenHDF5):
     @property
     def time(self) -> np.ndarray:
         """Time of each logged step [s]."""
-        return self._file["time"][...]
+        return self._read("time")
 
     @property
     def scenario(self):
@@ -483,11 +487,26 @@ class RunLog(OpenHDF5):
             self._scenario = embedded_scenario(self.metadata["scenario_toml"], f"{self.path} (scenario_toml)")
         return self._scenario
 
+    def _read(self, path: str) -> np.ndarray:
+        """A dataset's values; a schema dataset must be finite (and a normal force >= 0)."""
+        data = self._file[path][...]
+        if path in _SCHEMA_PATHS:
+            bad = ~np.isfinite(data)
+            if path.endswith("/normal_force"):
+                bad |= data < 0
+            if bad.any():
+                where = np.unravel_index(np.argmax(bad), bad.shape)
+                value = float(data[where])
+                what = "NaN or inf" if not math.isfinite(value) else f"a negative value {value!r}"
+                raise RunLogError(f"{self.path}: {path} has {what} at step {int(where[0])} (the schema "
+                                  f"requires finite values, normal forces >= 0)")
+        return data
+
     def dataset(self, path: str) -> np.ndarray:
         """Values of any dataset by path (e.g. ``vehicle/ws1/yaw``)."""
         if path not in self._file or not isinstance(self._file[path], h5py.Dataset):
             raise RunLogError(f"{self.path}: no dataset {path!r}")
-        return self._file[path][...]
+        return self._read(path)
 
     __getitem__ = dataset
 
@@ -510,16 +529,16 @@ class RunLog(OpenHDF5):
     def contact(self, wheelset: int, side: str) -> dict[str, np.ndarray]:
         """Every contact dataset of one wheel: {name: array (n, P[, k])} (schema.CONTACT_DATASETS)."""
         group = schema.contact_group(wheelset, side)
-        return {d.name: self._file[f"{group}/{d.name}"][...] for d in schema.CONTACT_DATASETS}
+        return {d.name: self._read(f"{group}/{d.name}") for d in schema.CONTACT_DATASETS}
 
     def wheelset(self, wheelset: int) -> dict[str, np.ndarray]:
         """Every state dataset of one wheelset: {name: array (n,)} (schema.WHEELSET_DATASETS)."""
         group = schema.wheelset_group(wheelset)
-        return {d.name: self._file[f"{group}/{d.name}"][...] for d in schema.WHEELSET_DATASETS}
+        return {d.name: self._read(f"{group}/{d.name}") for d in schema.WHEELSET_DATASETS}
 
     def vehicle(self) -> dict[str, np.ndarray]:
         """Car-body arc length ``s`` [m] and ``speed`` [m/s] per step."""
-        return {"s": self._file["vehicle/s"][...], "speed": self._file["vehicle/speed"][...]}
+        return {"s": self._read("vehicle/s"), "speed": self._read("vehicle/speed")}
 
     def extras(self) -> list[str]:
         """Paths of datasets beyond the schema's (``track/...``, ``params/...``)."""
@@ -565,14 +584,25 @@ def _validate(path: Path, handle: h5py.File) -> None:
     if "schema_version" not in attrs:
         raise RunLogError(f"{path}: no schema_version attribute: not a cosim run log")
     version = _attribute(attrs["schema_version"])
+    if type(version) is not int:
+        raise RunLogError(f"{path}: root attribute 'schema_version' must be an integer, got "
+                          f"{type(version).__name__} {version!r}")
     if version != schema.SCHEMA_VERSION:
         raise RunLogError(f"{path}: written with run-log schema version {version}, this code reads version "
                           f"{schema.SCHEMA_VERSION} (see cosim.schema history)")
     for key in schema.ROOT_ATTRIBUTES:
         if key not in attrs:
             raise RunLogError(f"{path}: root attribute {key!r} is missing")
+        value, kind = _attribute(attrs[key]), schema.ROOT_ATTRIBUTE_TYPES[key]
+        if type(value) is not kind:  # exact: True is no schema version, 1.0 no seed
+            raise RunLogError(f"{path}: root attribute {key!r} must be a {kind.__name__}, got "
+                              f"{type(value).__name__} {value!r}")
     if _attribute(attrs["complete"]) is not True:
         raise RunLogError(f"{path}: the run is not complete (complete = {_attribute(attrs['complete'])!r})")
+    expected = input_hash(*(_attribute(attrs[k]) for k in ("scenario_toml", "package_version", "git_commit")))
+    if _attribute(attrs["input_hash"]) != expected:
+        raise RunLogError(f"{path}: the stored scenario_toml (or package_version, git_commit) does not match "
+                          f"the input_hash written with the run: the file was edited after the run")
     if "time" not in handle or not isinstance(handle["time"], h5py.Dataset):
         raise RunLogError(f"{path}: required dataset 'time' is missing")
     n = handle["time"].shape[0]
@@ -589,6 +619,12 @@ def _validate(path: Path, handle: h5py.File) -> None:
         if dataset.shape != (n, *spec.trailing_shape):
             raise RunLogError(f"{path}: dataset {name!r} has shape {dataset.shape}, "
                               f"expected {(n, *spec.trailing_shape)}")
+        if dataset.dtype != np.dtype(schema.DTYPE):
+            raise RunLogError(f"{path}: dataset {name!r} has dtype {dataset.dtype}, the schema says "
+                              f"{schema.DTYPE}")
+    time = handle["time"][...]
+    if n < 1 or not np.all(np.isfinite(time)) or np.any(np.diff(time) <= 0):
+        raise RunLogError(f"{path}: dataset 'time' must hold at least one step, finite and increasing")
 
 
 def inspect(path: str | Path) -> str:

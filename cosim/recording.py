@@ -2,7 +2,8 @@
 rails' datasets, and ``ContactRecorder``, the in-memory stand-in of the log writer.
 
 The time loop (``cosim.timeloop``) buffers the raw kernel outputs (``contact.kernels.CONTACT_FIELDS``,
-``WHEELSET_FIELDS``) of every logged step; ``log_block`` turns a buffered block into the series of
+``WHEELSET_FIELDS``) of every logged step (the compiled ``record_row``, no per-step allocation) and
+hands them on in blocks of steps; ``log_block`` turns a buffered block into the series of
 ``cosim.schema`` (wheels in ``cosim.log.CONTACTS`` order, points out of contact zeroed) that
 ``cosim.log.RunLogWriter.extend`` takes.  ``add_rail_datasets`` declares the per-step rail series
 (``RAIL_SERIES``) and writes the flexible rails' model data under ``/track``.
@@ -12,6 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from contact.kernels import (
     C_A,
@@ -38,7 +40,12 @@ from contact.kernels import (
 )
 from cosim.schema import SIDES
 
-__all__ = ["ContactRecorder", "RAIL_SERIES", "log_block", "add_rail_datasets"]
+__all__ = ["ContactRecorder", "RAIL_SERIES", "RAIL_MOTION_COLUMNS", "log_block", "record_row",
+           "add_rail_datasets"]
+
+#: Columns of ``contact.model.ContactModel.rail_motion[..., 0, :]`` (the tread point's rail motion,
+#: u_x, u_y, u_z, v_x, v_y, v_z) logged as the ``RAIL_SERIES`` (u_y, u_z, v_y, v_z).
+RAIL_MOTION_COLUMNS = (1, 2, 4, 5)
 
 #: Per-step rail datasets of a flexible-track run (``/track/<name>``, (n, 8) wheels in cosim.log.CONTACTS
 #: order), in the order of the ContactRecorder's ``rail`` columns: name, unit, description.
@@ -102,6 +109,31 @@ def log_block(time, s, speed, traction, wheelsets, contacts, rail=None) -> dict:
         for j, name in enumerate(RAIL_SERIES):
             block[f"track/{name}"] = wheels[:, :, j]
     return block
+
+
+@njit(cache=True)
+def record_row(row, wheelsets, contacts, rail_motion, block_wheelsets, block_contacts, block_rail):
+    """Copy one step's kernel outputs into row ``row`` of the block buffers (no allocation).
+
+    wheelsets (n_ws, WHEELSET_FIELDS), contacts (n_ws, 2, 2, CONTACT_FIELDS), rail_motion (n_ws, 2, 2, 6)
+    -> block_wheelsets[row], block_contacts[row] and, if block_rail has rows, block_rail[row] (n_ws, 2, 4):
+    the tread point's rail motion columns ``RAIL_MOTION_COLUMNS`` (u_y, u_z, v_y, v_z).
+    """
+    n_ws = wheelsets.shape[0]
+    for i in range(n_ws):
+        for f in range(wheelsets.shape[1]):
+            block_wheelsets[row, i, f] = wheelsets[i, f]
+        for side in range(2):
+            for k in range(2):
+                for f in range(contacts.shape[3]):
+                    block_contacts[row, i, side, k, f] = contacts[i, side, k, f]
+    if block_rail.shape[0] > 0:
+        for i in range(n_ws):
+            for side in range(2):
+                block_rail[row, i, side, 0] = rail_motion[i, side, 0, 1]
+                block_rail[row, i, side, 1] = rail_motion[i, side, 0, 2]
+                block_rail[row, i, side, 2] = rail_motion[i, side, 0, 4]
+                block_rail[row, i, side, 3] = rail_motion[i, side, 0, 5]
 
 
 def add_rail_datasets(writer, rail) -> None:

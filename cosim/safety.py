@@ -1,6 +1,8 @@
 """Run-time safety checks of a run: derailment (flange climb, Nadal's Y/Q), contact loss, non-finite states.
 
-Checked every converged step by ``check_contacts`` (errors from ``cosim.errors``):
+Checked every converged step by the compiled ``monitor`` (inside the time loop's post-step kernel; the
+errors are raised by ``raise_failure``; ``check_contacts`` wraps both for single calls), errors from
+``cosim.errors``:
 
 * non-finite state or force -> ``CosimError`` naming time and position;
 * a wheel without any contact force for longer than ``solver.max_airborne_time`` (default 10 ms),
@@ -35,6 +37,9 @@ from cosim.schema import SIDES
 __all__ = [
     "SafetyLimits",
     "check_contacts",
+    "monitor",
+    "monitor_state",
+    "raise_failure",
     "nadal_limit",
     "airborne_steps",
     "FLANGE_CLIMB_ANGLE_DROP",
@@ -130,7 +135,7 @@ def airborne_steps(airborne_time: float, time_step: float) -> int:
 
 
 @njit(cache=True)
-def _monitor(q, qd, contacts, generalized, nadal, climb_offset, window, ring, ring_sum, ring_index, out,
+def monitor(q, qd, contacts, generalized, nadal, climb_offset, window, ring, ring_sum, ring_index, out,
              allow_contact_loss, airborne, airborne_steps, max_lift, unloaded):
     """Per-step checks; returns an error code and fills out[0:3] = (wheelset, side, value).
 
@@ -195,6 +200,39 @@ def _monitor(q, qd, contacts, generalized, nadal, climb_offset, window, ring, ri
     return code
 
 
+def monitor_state(n_wheelsets: int, limits: SafetyLimits) -> dict:
+    """Fresh state of ``monitor`` / ``check_contacts`` for ``n_wheelsets`` wheelsets: the sliding Y/Q
+    ring, its sums and index, the error output, the airborne counters and the unloaded statistics."""
+    n_ws = int(n_wheelsets)
+    return {"ring": np.zeros((n_ws, 2, limits.window_steps)), "sum": np.zeros((n_ws, 2)),
+            "index": np.zeros(1, dtype=np.int64), "out": np.zeros(3),
+            "airborne": np.zeros((n_ws, 2), dtype=np.int64),
+            "unloaded": np.zeros((n_ws, 2, 2), dtype=np.int64)}
+
+
+def raise_failure(code: int, model: ContactModel, limits: SafetyLimits, time: float, state: dict) -> None:
+    """Raise the ``cosim.errors`` exception of a non-zero ``monitor`` code (state["out"] says where)."""
+    if not code:
+        return
+    i, side, value = int(state["out"][0]), SIDES[int(state["out"][1])], float(state["out"][2])
+    s = float(np.mean(model.wheelsets[:, W_S]) if i < 0 else model.wheelsets[i, W_S])
+    if code == 1:
+        where = "the state" if i < 0 else f"the contact force on wheelset {i + 1}"
+        raise CosimError(f"non-finite value in {where} at t={time:.3f} s (s={s:.1f} m): {value}")
+    if code == 2:
+        steps = int(state["airborne"][i, SIDES.index(side)])
+        if -value > limits.max_lift:
+            detail = f"wheel lift {-value * 1e3:.2f} mm > {limits.max_lift * 1e3:g} mm"
+        else:
+            detail = (f"unloaded for {steps * limits.time_step * 1e3:.2f} ms > "
+                      f"{limits.airborne_steps * limits.time_step * 1e3:.3g} ms")
+        raise ContactLossError(time, s, i + 1, side, value, detail)
+    if code == 3:
+        raise DerailmentError(time, s, i + 1, side, value * 1e3, quantity="flange climb", limit=0.0,
+                              unit="mm")
+    raise DerailmentError(time, s, i + 1, side, value, quantity="Y/Q (2 m mean)", limit=limits.nadal)
+
+
 def check_contacts(model: ContactModel, limits: SafetyLimits, time: float, state: dict | None = None,
                    q: np.ndarray | None = None, qd: np.ndarray | None = None,
                    allow_contact_loss: bool = False) -> dict:
@@ -206,36 +244,16 @@ def check_contacts(model: ContactModel, limits: SafetyLimits, time: float, state
     state : dict or None  Sliding-mean state returned by the previous call (None: start afresh).
     q, qd : ndarray or None  ODE2 coordinates and velocities to check for NaN/inf (None: not checked).
     allow_contact_loss : bool  Do not report unloaded wheels (a car dropped onto the rails, start "rest").
-    Returns the state for the next call.
+    Returns the state for the next call.  (The time loop runs the same ``monitor`` inside its compiled
+    post-step kernel, ``cosim.timeloop``.)
     """
-    n_ws = model.layout.n_wheelsets
     if state is None:
-        state = {"ring": np.zeros((n_ws, 2, limits.window_steps)), "sum": np.zeros((n_ws, 2)),
-                 "index": np.zeros(1, dtype=np.int64), "out": np.zeros(3),
-                 "airborne": np.zeros((n_ws, 2), dtype=np.int64),
-                 "unloaded": np.zeros((n_ws, 2, 2), dtype=np.int64)}
+        state = monitor_state(model.layout.n_wheelsets, limits)
     if q is None:
         q = qd = np.zeros(1)
-    code = _monitor(q, qd, model.contacts, model.generalized, limits.nadal, limits.flange_climb_offset,
-                    limits.window_steps, state["ring"], state["sum"], state["index"], state["out"],
-                    allow_contact_loss, state["airborne"], limits.airborne_steps, limits.max_lift,
-                    state["unloaded"])
-    if code:
-        i, side, value = int(state["out"][0]), SIDES[int(state["out"][1])], float(state["out"][2])
-        s = float(np.mean(model.wheelsets[:, W_S]) if i < 0 else model.wheelsets[i, W_S])
-        if code == 1:
-            where = "the state" if i < 0 else f"the contact force on wheelset {i + 1}"
-            raise CosimError(f"non-finite value in {where} at t={time:.3f} s (s={s:.1f} m): {value}")
-        if code == 2:
-            steps = int(state["airborne"][i, SIDES.index(side)])
-            if -value > limits.max_lift:
-                detail = f"wheel lift {-value * 1e3:.2f} mm > {limits.max_lift * 1e3:g} mm"
-            else:
-                detail = (f"unloaded for {steps * limits.time_step * 1e3:.2f} ms > "
-                          f"{limits.airborne_steps * limits.time_step * 1e3:.3g} ms")
-            raise ContactLossError(time, s, i + 1, side, value, detail)
-        if code == 3:
-            raise DerailmentError(time, s, i + 1, side, value * 1e3, quantity="flange climb", limit=0.0,
-                                  unit="mm")
-        raise DerailmentError(time, s, i + 1, side, value, quantity="Y/Q (2 m mean)", limit=limits.nadal)
+    code = monitor(q, qd, model.contacts, model.generalized, limits.nadal, limits.flange_climb_offset,
+                   limits.window_steps, state["ring"], state["sum"], state["index"], state["out"],
+                   allow_contact_loss, state["airborne"], limits.airborne_steps, limits.max_lift,
+                   state["unloaded"])
+    raise_failure(code, model, limits, time, state)
     return state

@@ -222,6 +222,11 @@ class TrackSpec(_Section):
                                            "the rail modes kept in each rail's modal model", "float")
     rail_length_margin: float = _key(10.0, "m", "flexible track: rail beyond the wheels' path at each "
                                      "end (hinged ends well outside it)", "float")
+    rail_model: str = _key("window", "-", "flexible track: \"window\", rails that are rings of whole "
+                           "sleeper bays under the car, rail_length_margin beyond its outermost wheels "
+                           "each way (track_models.rail_window; cost and memory independent of the "
+                           "alignment length), or \"full\", rails covering the wheels' whole path "
+                           "(track_models.flexible_rail)", "choice", ("window", "full"))
 
     def __post_init__(self):
         self._check_types()
@@ -241,7 +246,8 @@ class TrackSpec(_Section):
             self._check(q.positive, key)
         for key in ("fastener_cz", "fastener_cy", "cant_ramp_vertical_radius"):
             self._check(q.nonnegative, key)
-        self._check(q.integer, "irregularity_seed", minimum=0)
+        # the log stores the seed as a 64-bit signed integer (random_seed attribute)
+        self._check(q.integer, "irregularity_seed", minimum=0, maximum=2**63 - 1)
 
     @property
     def support(self) -> TrackParams:
@@ -716,6 +722,8 @@ def _label_value(value: Any) -> str:
         if math.isinf(value):
             return "inf"
         text = f"{value:g}"
+        if float(text) != value:  # 0.6000001 must not be named like 0.6: the shortest exact form
+            text = repr(value)
         return re.sub(r"e([+-])0*(\d)", lambda m: "e" + ("-" if m.group(1) == "-" else "") + m.group(2), text)
     return re.sub(r"[^A-Za-z0-9_.+-]", "_", str(value))
 
@@ -750,7 +758,10 @@ def load_sweep(path: str | Path) -> list[Scenario]:
     for key, values in grid.items():
         if not isinstance(values, list) or not values:
             raise ScenarioError(f"{path}: [sweep.grid] {key!r} must be a non-empty list, got {values!r}")
-        if len({json.dumps(v, default=str) for v in values}) != len(values):
+        # 300 and 300.0 are one grid point (and would be one folder)
+        same = {float(v) if isinstance(v, (int, float)) and not isinstance(v, bool)
+                else json.dumps(v, default=str) for v in values}
+        if len(same) != len(values):
             raise ScenarioError(f"{path}: [sweep.grid] {key!r} has repeated values {values!r}")
     fixed = sweep.get("set", {})
     if not isinstance(fixed, Mapping):

@@ -17,14 +17,20 @@ Layout of one run file (n = number of logged time steps, P = 2 contact points pe
     /track/...              optional rail data (rail displacement at the contact points, modal data)
     /params/...             optional numeric parameters (attributes carry units)
 
+Every dataset is float64 and finite (NaN marks nothing: a point out of contact logs 0); the readers
+refuse other dtypes, non-finite values and root attributes of another type (`ROOT_ATTRIBUTE_TYPES`).
+
 History:
     1  first version.
+    2  root attribute ``input_hash`` (SHA-256 of scenario_toml, package_version and git_commit,
+       `cosim.files.input_hash`): a log whose stored scenario was edited afterwards is refused.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+DTYPE = "float64"  # of every dataset
 N_POINTS = 2  # tread + flange contact per wheel
 WHEELSETS = (1, 2, 3, 4)
 SIDES = ("left", "right")
@@ -49,6 +55,14 @@ ROOT_ATTRIBUTES = {
     "scenario_toml": "the resolved scenario (all defaults filled in, SI keys) as TOML text",
     "random_seed": "seed of the random track irregularity",
     "complete": "True once the run finished and the file was finalised",
+    "input_hash": "SHA-256 of scenario_toml, package_version and git_commit (cosim.files.input_hash)",
+}
+
+#: Python type of each root attribute as read (h5py strings and numpy scalars converted); an int is
+#: not a bool here (schema version True, 1.0 or "1" are refused).
+ROOT_ATTRIBUTE_TYPES = {
+    "schema_version": int, "package_version": str, "git_commit": str, "exudyn_version": str,
+    "created_utc": str, "scenario_toml": str, "random_seed": int, "complete": bool, "input_hash": str,
 }
 
 TOP_DATASETS = (

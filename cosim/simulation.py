@@ -21,8 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
+import cosim.interrupts as interrupts
+import cosim.limits as limits
 from contact.model import CouplingOptions
 from cosim.assembly import Simulation, SpeedControllerParams, build_simulation
+from cosim.errors import CosimError, ScenarioError
 from cosim.log import RunLogWriter
 from cosim.recording import add_rail_datasets
 from cosim.timeloop import integrate
@@ -51,8 +54,21 @@ def run(scenario, out, rail_vertical_profile=None, progress: bool = True,
 
     out = Path(out)
     path = out if out.suffix == ".h5" else out / "run.h5"
-    sim = build_simulation(scenario, rail_vertical_profile=rail_vertical_profile, options=options,
-                           controller=controller)
+    limits.check(scenario, path.parent)  # time step and model size, before anything is allocated
+    try:
+        sim = build_simulation(scenario, rail_vertical_profile=rail_vertical_profile, options=options,
+                               controller=controller)
+    except CosimError:
+        raise
+    except (ValueError, OSError) as e:  # a malformed profile or irregularity file, an unreadable path
+        logger.debug("building %s failed", scenario.name, exc_info=True)  # the traceback with -vv
+        inputs = (("track.rail_profile", scenario.track.rail_profile),
+                  ("contact.wheel_profile", scenario.contact.wheel_profile),
+                  ("track.irregularity", scenario.track.irregularity))
+        files = [f"{key} = {value}" for key, value in inputs if "/" in str(value) or "." in str(value)]
+        where = f" (input files: {', '.join(files)})" if files else ""
+        raise ScenarioError(f"{scenario.name}: cannot build the model: {type(e).__name__}: {e}{where}") \
+            from None
     metadata = {"scenario": scenario, "exudyn_version": exu.__version__,
                 "creep_update": sim.options.creep_update, "integrator": sim.options.integrator,
                 "settle_time": sim.settle_time, "start": scenario.solver.start,
@@ -60,6 +76,11 @@ def run(scenario, out, rail_vertical_profile=None, progress: bool = True,
                 "flexible_track": sim.rail is not None}
     try:
         stats = _run_logged(sim, scenario, path, metadata, progress)
+    except Exception:
+        # Exudyn reports a KeyboardInterrupt raised in a user function as a solver failure: an interrupt
+        # stays an interrupt (cosim.interrupts)
+        interrupts.raise_if_received()
+        raise
     finally:
         release(sim)  # else the model (~1 GB with flexible rails) outlives the run (multi-pass: 80 runs)
     logger.info("run %s: %d steps in %.1f s (%.0f us/step)", scenario.name, stats["steps"],

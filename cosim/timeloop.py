@@ -2,11 +2,20 @@
 implicit solver, and its pre/post-step functions (``_Loop``) do the per-step work around each step.
 
 Per step: before it, the contact model opens the step and the speed controller sets the traction
-force from the car body's speed; after the converged step, the flexible rails (if any) advance with
-the converged contact forces, the safety checks run (``cosim.safety.check_contacts``) and the logged
-steps are buffered and written in blocks (``cosim.recording.log_block`` -> the writer).  An error in
-a step function stops the solver and is re-raised after it returns.  The unlogged settling run of
-start = "steady" precedes the logged run; logged time starts at 0 with it.
+force from the car body's speed; inside it, the contact is evaluated before every residual by the
+adapter's pre-Newton function (``vehicle_models.contact_adapter``); after the converged step, the
+flexible rails (if any) advance with the converged contact forces, and one compiled call
+(``_post_kernel``) runs the safety checks (``cosim.safety.monitor``), the car body's motion and the
+copy of a logged step into the block buffers (``cosim.recording.record_row``); full blocks go to the
+writer (``cosim.recording.log_block`` -> ``cosim.log.RunLogWriter.extend``).  Nothing is allocated per
+step.  An error in a step function stops the solver and is re-raised after it returns.  The unlogged
+settling run of start = "steady" precedes the logged run; logged time starts at 0 with it.
+
+Cost (measured 2026-12-17 on the shared 2-core AMD EPYC, rigid track, R = 300 m, per-step creep, CPU
+time per step, 2.2 residuals a step): the Python side of a step (9 load functions per residual, the
+pre/post-step work and the contact kernels) went from ~95 us to ~35 us, of which ~19 us are the compiled
+contact kernels themselves; Exudyn's car takes ~50 us.  ``bench/vehicle.py``: 0.71-0.74x the CPU time
+per simulated second of the old step.
 """
 from __future__ import annotations
 
@@ -20,8 +29,8 @@ import quantities
 from contact.kernels import C_N, N_CONTACT_FIELDS, N_WHEELSET_FIELDS, W_S, track_point
 from cosim.assembly import Simulation, simulation_settings
 from cosim.errors import CosimError
-from cosim.recording import log_block
-from cosim.safety import check_contacts
+from cosim.recording import log_block, record_row
+from cosim.safety import monitor, monitor_state, raise_failure
 from track_models.flexible_rail import FlexibleRailError
 
 __all__ = ["integrate"]
@@ -43,8 +52,36 @@ def _body_motion(qd, body_index, wheelsets, track, track_s0, track_ds, frame):
     return s, speed
 
 
+@njit(cache=True)
+def _post_kernel(q, qd, contacts, generalized, wheelsets, rail_motion, body_index, track, track_s0, track_ds,
+                 frame, nadal, climb_offset, window, ring, ring_sum, ring_index, out, allow_contact_loss,
+                 airborne, airborne_steps, max_lift, unloaded, row, time, traction, block_scalars,
+                 block_wheelsets, block_contacts, block_rail, motion):
+    """The compiled part of the post-step function: safety checks (``cosim.safety.monitor``), the car
+    body's motion (``_body_motion`` -> motion = (s [m], speed [m/s])) and, if ``row`` >= 0 and the
+    checks passed with the car moving forward, the step's log row: block_scalars[row] = (time [s],
+    speed [m/s], s [m], traction [N]) and ``cosim.recording.record_row``.  Returns the monitor's code."""
+    code = monitor(q, qd, contacts, generalized, nadal, climb_offset, window, ring, ring_sum, ring_index, out,
+                   allow_contact_loss, airborne, airborne_steps, max_lift, unloaded)
+    s, speed = _body_motion(qd, body_index, wheelsets, track, track_s0, track_ds, frame)
+    motion[0] = s
+    motion[1] = speed
+    if code == 0 and row >= 0 and speed > 0.0:
+        block_scalars[row, 0] = time
+        block_scalars[row, 1] = speed
+        block_scalars[row, 2] = s
+        block_scalars[row, 3] = traction
+        record_row(row, wheelsets, contacts, rail_motion, block_wheelsets, block_contacts, block_rail)
+    return code
+
+
 class _Loop:
-    """Pre/post-step functions of one integration: coupling bookkeeping, control, checks, logging."""
+    """Pre/post-step functions of one integration: coupling bookkeeping, control, checks, logging.
+
+    Per step the Python work is a few attribute updates and two compiled calls (the contact model's
+    state check and ``_post_kernel``); nothing is allocated per step.  The numpy views of Exudyn's state
+    are taken at the first step and checked every ``_LOG_BLOCK`` steps (``_check_views``).
+    """
 
     def __init__(self, sim: Simulation, t_log_start: float, log_every: int, writer, progress_bar, n_log: int):
         self.n_log = int(n_log)
@@ -58,21 +95,24 @@ class _Loop:
         self.bar = progress_bar
         self.error: BaseException | None = None
         self.steps = 0
+        self.pre_steps = 0
         self.logged = 0
         self.check_state = None
         self.frame = np.empty(5)
+        self.motion = np.zeros(2)
         self.dt = sim.options.time_step
         self.s_body = 0.0
         self.speed: float | None = None
+        self._view_address = (0, 0)
+        limits = sim.limits
+        self._limits = (float(limits.nadal), float(limits.flange_climb_offset), int(limits.window_steps),
+                        int(limits.airborne_steps), float(limits.max_lift))
         # log block buffers
         n_ws = self.model.layout.n_wheelsets
-        self.block_time = np.empty(_LOG_BLOCK)
-        self.block_speed = np.empty(_LOG_BLOCK)
-        self.block_s = np.empty(_LOG_BLOCK)
+        self.block_scalars = np.empty((_LOG_BLOCK, 4))  # time, speed, s, traction
         self.block_ws = np.empty((_LOG_BLOCK, n_ws, N_WHEELSET_FIELDS))
         self.block_contacts = np.empty((_LOG_BLOCK, n_ws, 2, 2, N_CONTACT_FIELDS))
-        self.block_traction = np.empty(_LOG_BLOCK)
-        self.block_rail = np.empty((_LOG_BLOCK, n_ws, 2, 4)) if self.model.compliant else None
+        self.block_rail = np.empty((_LOG_BLOCK if self.model.compliant else 0, n_ws, 2, 4))
         self.rows = 0
 
     def body_motion(self) -> tuple[float, float]:
@@ -81,27 +121,51 @@ class _Loop:
         return _body_motion(self.adapter.views.qd, self.sim.body_index, self.model.wheelsets, track.data,
                             track.s0, track.ds, self.frame)
 
+    def _check_views(self) -> None:
+        """Take the state views at the first step; later, check that Exudyn has not moved its state
+        vectors (it does not during a solve, so the views stay valid between the checks)."""
+        self.adapter.refresh_views()
+        views = self.adapter.views
+        address = (views.q.__array_interface__["data"][0], views.qd.__array_interface__["data"][0])
+        if self.pre_steps == 0:
+            self._view_address = address
+        elif address != self._view_address:
+            raise CosimError("Exudyn moved its state vectors during the solve: the contact read stale "
+                             "coordinates (cosim.timeloop._Loop._check_views)")
+
     def pre_step(self, mbs, t):
         try:
-            self.adapter.refresh_views()
+            if self.pre_steps % _LOG_BLOCK == 0:
+                self._check_views()
+            self.pre_steps += 1
             self.model.new_step()
             if self.speed is None:
                 self.s_body, self.speed = self.body_motion()
             force = self.sim.controller.update(self.speed, self.dt)
             heading = self.frame[2]
-            self.sim.traction[0] = force * math.cos(heading)
-            self.sim.traction[1] = force * math.sin(heading)
+            traction = self.sim.traction
+            traction[0] = force * math.cos(heading)
+            traction[1] = force * math.sin(heading)
             return True
         except BaseException as error:  # noqa: BLE001 - re-raised after the solver returns
             self.error = error
             return False
+
+    def _log_row(self, t: float) -> int:
+        """Block row of the step ending at t if it is one of the logged steps k = 0, L, 2L, ... < n_log,
+        else -1."""
+        if t < self.t_log_start - 0.5 * self.dt:
+            return -1
+        k = int(round((t - self.t_log_start) / self.dt))
+        if k % self.log_every or k >= self.n_log:
+            return -1
+        return self.rows
 
     def post_step(self, mbs, t):
         try:
             self.adapter.evaluate_current()
             self.steps += 1
             model = self.model
-            views = self.adapter.views
             if model.compliant:
                 if not model.rail_solve_converged:
                     s = float(np.mean(model.wheelsets[:, W_S]))
@@ -116,10 +180,7 @@ class _Loop:
                 model.commit_step()
             if not self.armed and np.all(model.contacts[..., C_N].sum(axis=2) > 0.0):
                 self.armed = True  # a car dropped onto the rails ("rest") is checked once it has landed
-            self.check_state = check_contacts(model, self.sim.limits, t - self.t_log_start, self.check_state,
-                                              views.q, views.qd, allow_contact_loss=not self.armed)
-            self.s_body, self.speed = self.body_motion()
-            self.log_state(t)
+            self.after_step(t)
             if self.bar is not None and self.steps % 500 == 0:
                 self.bar.update(500)
             return True
@@ -127,41 +188,44 @@ class _Loop:
             self.error = error
             return False
 
-    def log_state(self, t: float) -> None:
-        """Log the current (converged) state if it is one of the logged steps k = 0, L, 2L, ... < n_log."""
-        if t < self.t_log_start - 0.5 * self.dt:
-            return
-        if not self.speed > 0.0:
+    def after_step(self, t: float) -> None:
+        """Checks, body motion and the log row of the converged state at t (one compiled call)."""
+        row = self._log_row(t)
+        model = self.model
+        views = self.adapter.views
+        track = model.track
+        state = self.check_state
+        nadal, climb, window, airborne_steps, max_lift = self._limits
+        code = _post_kernel(views.q, views.qd, model.contacts, model.generalized, model.wheelsets,
+                            model.rail_motion, self.sim.body_index, track.data, track.s0, track.ds,
+                            self.frame, nadal, climb, window, state["ring"], state["sum"], state["index"],
+                            state["out"], not self.armed, state["airborne"], airborne_steps, max_lift,
+                            state["unloaded"], row, t - self.t_log_start, self.sim.controller.force,
+                            self.block_scalars, self.block_ws, self.block_contacts, self.block_rail,
+                            self.motion)
+        if code:
+            raise_failure(code, model, self.sim.limits, t - self.t_log_start, state)
+        self.s_body = float(self.motion[0])
+        self.speed = float(self.motion[1])
+        if t >= self.t_log_start - 0.5 * self.dt and not self.speed > 0.0:
             raise CosimError(f"car stopped or reversed at t={t - self.t_log_start:.3f} s "
                              f"(s={self.s_body:.1f} m): speed {self.speed:.3f} m/s")
-        k = int(round((t - self.t_log_start) / self.dt))
-        if k % self.log_every or k >= self.n_log:
-            return
-        r = self.rows
-        self.block_time[r] = t - self.t_log_start
-        self.block_speed[r] = self.speed
-        self.block_s[r] = self.s_body
-        self.block_ws[r] = self.model.wheelsets
-        self.block_contacts[r] = self.model.contacts
-        self.block_traction[r] = self.sim.controller.force
-        if self.block_rail is not None:
-            self.block_rail[r] = self.model.rail_motion[:, :, 0, [1, 2, 4, 5]]
-        self.rows += 1
-        if self.rows == _LOG_BLOCK:
-            self.flush()
+        if row >= 0:
+            self.rows += 1
+            if self.rows == _LOG_BLOCK:
+                self.flush()
 
     def flush(self) -> None:
         n = self.rows
         if n == 0 or self.writer is None:
             self.rows = 0
             return
-        rail = self.block_rail[:n] if self.block_rail is not None else None
-        self.writer.extend(log_block(self.block_time[:n], self.block_s[:n], self.block_speed[:n],
-                                     self.block_traction[:n], self.block_ws[:n], self.block_contacts[:n],
+        rail = self.block_rail[:n] if self.model.compliant else None
+        time, speed, s, traction = (self.block_scalars[:n, j] for j in range(4))
+        self.writer.extend(log_block(time, s, speed, traction, self.block_ws[:n], self.block_contacts[:n],
                                      rail))
         if hasattr(self.writer, "extend_raw"):
-            self.writer.extend_raw(self.block_time[:n], self.block_s[:n], self.block_speed[:n],
-                                   self.block_ws[:n], self.block_contacts[:n], rail=rail)
+            self.writer.extend_raw(time, s, speed, self.block_ws[:n], self.block_contacts[:n], rail=rail)
         self.logged += n
         self.rows = 0
 
@@ -204,18 +268,18 @@ def integrate(sim: Simulation, duration: float, writer=None, log_every: int = 1,
     solver = exu.MainSolverImplicitSecondOrder()
     sim.adapter.refresh_views()
     sim.adapter.evaluate_current(force=True)  # compiles/loads the kernels before the clock starts
-    views = sim.adapter.views
-    loop.check_state = check_contacts(sim.model, sim.limits, -n_settle * dt, None, views.q, views.qd,
-                                      allow_contact_loss=not loop.armed)
-    loop.s_body, loop.speed = loop.body_motion()
-    if n_settle == 0:
-        loop.log_state(0.0)  # the initial state is logged step k = 0 (no settling step ends there)
+    loop.check_state = monitor_state(sim.model.layout.n_wheelsets, sim.limits)
+    # the initial state: checked, and logged as step k = 0 if no settling run precedes the logged run
+    # (no step ends there); this also loads the compiled post-step kernel before the clock starts
+    loop.after_step(0.0)
     wall = _time.perf_counter()
     try:
         ok = solver.SolveSystem(sim.mbs, settings)
     except Exception as error:  # Exudyn wraps failures of the solver and of user functions
         if loop.error is not None:
             raise _user_facing(loop.error) from None
+        if sim.adapter.error is not None:  # raised while evaluating the contact in a residual
+            raise _user_facing(sim.adapter.error) from None
         s = float(np.mean(sim.model.wheelsets[:, W_S]))
         t = sim.mbs.systemData.GetTime() - n_settle * dt
         raise CosimError(f"time integration failed at t={t:.3f} s (s={s:.1f} m): {error}") from error

@@ -33,12 +33,15 @@ Model
   outside the wheels' path: the static deflection line of a wheel load decays as exp(-x/L0) with
   L0 = (4 EI / (k_z/d_f))^(1/4) = 0.8 m for CHN60 at 40 MN/m, i.e. to 4e-6 at 10 m.  Cost: the
   modal model of one 60 m rail (modes to 2.5 kHz) takes ~6 s to build and ~0.1 GB, both growing with
-  the square of the length (modes and mesh grow with it); a run of a few hundred metres needs a rail
-  window that moves with the car, which is not implemented.
+  the square of the length (modes and mesh grow with it).  ``track_models.rail_window.RailWindow``
+  (the default, ``track.rail_model = "window"``) replaces the whole path by a ring of whole bays under
+  the car, whose cost and memory do not depend on the alignment; this full-length rail stays as the
+  reference (``track.rail_model = "full"``).
 
 Coupling (DESIGN Sec. 7: a staggered rail coupling is unstable)
 --------------------------------------------------------------
-Per time step, ``begin_step(positions)`` (pre-step) asks each ``ModalRail.predict`` for the
+Per time step, ``begin_step(positions)`` (pre-step) asks each ``ModalRail.predict`` (through its
+array-writing form ``ModalRail.predict_into``, the same numbers without the per-call checks) for the
 end-of-step response at the wheels' end-of-step positions as an affine function of the end-of-step
 forces ON THE RAIL, u = u_free + G_u F, v = v_free + G_v F, per direction (lateral y | vertical z, which
 are independent blocks of the curved-beam model) with the full 4 x 4 cross-compliance between the four
@@ -187,10 +190,11 @@ class FlexibleRailParams:
         length = self.s_end - self.s_start + 2.0 * self.margin
         return max(2, int(math.ceil(length / self.sleeper_spacing - 1e-9)))
 
-    def discrete_tracks(self) -> tuple[DiscreteTrack, DiscreteTrack]:
-        """The two ``track_models.DiscreteTrack`` (left, right) [-]."""
+    def discrete_tracks(self, n_bays: int | None = None) -> tuple[DiscreteTrack, DiscreteTrack]:
+        """The two ``track_models.DiscreteTrack`` (left, right) of `n_bays` bays (default ``n_bays``) [-]."""
+        bays = self.n_bays if n_bays is None else q.integer("n_bays", n_bays, minimum=2)
         return tuple(DiscreteTrack(section=self.section, sleeper_spacing=float(self.sleeper_spacing),
-                                   n_bays=self.n_bays, kz=float(self.kz), cz=float(self.cz),
+                                   n_bays=bays, kz=float(self.kz), cz=float(self.cz),
                                    ky=float(self.ky), cy=float(self.cy), radius=radius,
                                    max_frequency=float(self.max_frequency))
                      for radius in self.rail_radii)
@@ -207,6 +211,8 @@ class FlexibleRail:
     ----------
     params : FlexibleRailParams  The rails.
     n_wheelsets : int  Wheelsets running on the rails [-] (4 for the car).
+    n_bays : int or None  Bays of each rail (default ``params.n_bays``, the whole path; a window of the
+        rail that follows the car, ``track_models.rail_window.RailWindow``, gives its own).
 
     Attributes after ``begin_step``
     -------------------------------
@@ -220,25 +226,19 @@ class FlexibleRail:
     is_rigid = False
     step_compliant = True
 
-    def __init__(self, params: FlexibleRailParams, n_wheelsets: int = 4):
+    def __init__(self, params: FlexibleRailParams, n_wheelsets: int = 4, n_bays: int | None = None):
         if not isinstance(params, FlexibleRailParams):
             raise ValueError(f"params must be FlexibleRailParams, got {type(params).__name__}")
         q.integer("n_wheelsets", n_wheelsets, minimum=1)
         self.params = params
         self.n_wheelsets = int(n_wheelsets)
         self.time_step = float(params.time_step)
-        self.tracks = params.discrete_tracks()
+        self.tracks = params.discrete_tracks(n_bays)
         self.length = float(self.tracks[0].length)
         if self.length > LONG_RAIL:
             logger.warning("FlexibleRail: %.0f m rails; memory and mode computation grow with the square of "
                            "the length (~0.1 GB and ~6 s per 60 m rail, ~1 GB per 200 m rail)", self.length)
-        f_max = float(params.max_frequency)
-        first = ModalRail.from_track(self.tracks[0], f_max, static_correction=True, damping="full")
-        if self.tracks[1] == self.tracks[0]:  # tangent track: the same rail twice, own integrator state
-            second = copy.deepcopy(first)
-        else:
-            second = ModalRail.from_track(self.tracks[1], f_max, static_correction=True, damping="full")
-        self.modal = (first, second)
+        self.modal = self._modal_rails(float(params.max_frequency))
         self.origin = float(params.origin)
         n = self.n_wheelsets
         self.free = np.zeros((2, 4, n))
@@ -248,9 +248,19 @@ class FlexibleRail:
         self.last_displacement = np.zeros((n, 2, 2))
         self.last_velocity = np.zeros((n, 2, 2))
         self._committed_positions = np.full((n, 2), np.nan)
+        self._x_predicted = None  # the wheels' rail coordinates of the open prediction (begin_step)
         logger.info("FlexibleRail: %d bays of %.3f m from s=%.2f m (L=%.1f m), radii %s, %s modes",
-                    params.n_bays, params.sleeper_spacing, self.origin, self.length, params.rail_radii,
+                    self.tracks[0].n_bays, params.sleeper_spacing, self.origin, self.length,
+                    params.rail_radii,
                     [m.n_modes for m in self.modal])
+
+    def _modal_rails(self, f_max: float) -> tuple[ModalRail, ModalRail]:
+        """The (left, right) modal rails of ``tracks``: modes to f_max [Hz], static correction, full
+        modal damping."""
+        first = ModalRail.from_track(self.tracks[0], f_max, static_correction=True, damping="full")
+        if self.tracks[1] == self.tracks[0]:  # tangent track: the same rail twice, own integrator state
+            return first, copy.deepcopy(first)
+        return first, ModalRail.from_track(self.tracks[1], f_max, static_correction=True, damping="full")
 
     # -- geometry ---------------------------------------------------------------------------------
     @property
@@ -281,14 +291,12 @@ class FlexibleRail:
         s = np.asarray(positions, dtype=float).reshape(self.n_wheelsets, 2)
         x = self._coordinates(s)
         dt = self.time_step
-        for side, rail in enumerate(self.modal):
-            p = rail.predict(dt, x[:, side], "both")  # interleaved (y_0, z_0, y_1, z_1, ...)
-            for d in range(2):
-                self.free[side, d] = p.displacement_free[d::2]
-                self.free[side, 2 + d] = p.velocity_free[d::2]
-                self.compliance[side, d] = p.displacement_compliance[d::2, d::2]
-                self.compliance[side, 2 + d] = p.velocity_compliance[d::2, d::2]
+        self._x_predicted = None
+        sides = (np.ascontiguousarray(x[:, 0]), np.ascontiguousarray(x[:, 1]))
+        for side, rail in enumerate(self.modal):  # ModalRail.predict, "both", into the arrays
+            rail.predict_into(dt, sides[side], self.free[side], self.compliance[side])
         self.positions[:] = s
+        self._x_predicted = sides  # commit reuses them with this prediction
 
     def commit(self, forces) -> tuple[np.ndarray, np.ndarray]:
         """Advance both rails over the open step with the converged end-of-step forces on the rail.
@@ -301,11 +309,16 @@ class FlexibleRail:
             raise FlexibleRailError(f"non-finite rail force at the contacts: {f.reshape(-1)}")
         if not np.all(np.isfinite(self.positions)):
             raise FlexibleRailError("FlexibleRail.commit without begin_step")
-        x = self._coordinates(self.positions)
-        for side, rail in enumerate(self.modal):
-            response = rail.step(self.time_step, x[:, side], np.ascontiguousarray(f[:, side, :]), "both")
-            self.last_displacement[:, side, :] = response.displacement
-            self.last_velocity[:, side, :] = response.velocity
+        sides = self._x_predicted
+        if sides is None:  # no prediction for this step (e.g. right after set_static): the modes' response
+            x = self._coordinates(self.positions)
+            sides = (np.ascontiguousarray(x[:, 0]), np.ascontiguousarray(x[:, 1]))
+        for side, rail in enumerate(self.modal):  # ModalRail.step, "both", into the arrays; the response
+            # at the wheels is begin_step's exact prediction u = u_free + G F at the same positions
+            prediction = None if self._x_predicted is None else (self.free[side], self.compliance[side])
+            rail.step_into(self.time_step, sides[side], f[:, side, :], self.last_displacement[:, side, :],
+                           self.last_velocity[:, side, :], prediction=prediction)
+        self._x_predicted = None
         self.last_forces[:] = f
         self._committed_positions[:] = self.positions
         return self.last_displacement.copy(), self.last_velocity.copy()
@@ -327,6 +340,7 @@ class FlexibleRail:
             p = rail.predict(self.time_step, x[:, side], "both")
             u = p.displacement_free + p.displacement_compliance @ f[:, side, :].reshape(-1)
             out[:, side, :] = u.reshape(-1, 2)
+        self._x_predicted = None
         self.last_forces[:] = f
         self.last_displacement[:] = out
         self.last_velocity[:] = 0.0

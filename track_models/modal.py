@@ -14,7 +14,14 @@ modes, and an integrator state. It gives
   same end-of-step response as an affine function of the unknown end-of-step forces,
   u = u_free + G F, so the normal contact can be solved implicitly each step and then committed
   with `step`;
-- `receptance(freqs, x, direction)`: the modal receptance, to check the truncation against the FE.
+- `receptance(freqs, x, direction)`: the modal receptance, to check the truncation against the FE;
+- for the time loop, `predict_into` / `step_into` ("both" directions, written into the caller's
+  arrays, no per-call checks) and `prepare_time_loop(dt)`, which precomputes the nodal step
+  compliances D = Re(T_out diag(b) T_in^T) over the table rows, so the wheels' 4 x 4 compliance is a
+  Hermite contraction of D (16 x 16 products per pair) instead of a sum over the modes; meant for short
+  rails (memory 2 n_rows (n_rows + 2 r) floats per block, 44 MB for a 36 m ring at R = 300 m),
+  i.e. the ring under the car (``track_models.rail_window``).  The compiled kernels are in
+  ``track_models.modal_kernels``.
 
 Integrator: the trapezoidal rule, i.e. the average-acceleration Newmark method (unconditionally
 stable, second order, no numerical damping), applied to the first-order modal equations
@@ -60,16 +67,28 @@ the 23 Hz sleeper-passing fluctuation of the deflection (2.0 um rms) is reproduc
 
 from __future__ import annotations
 
+import copy
 import logging
 import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 import scipy.linalg
 
 import quantities as q
 from track_models.discrete import DiscreteTrack
+from track_models.modal_kernels import (
+    add_residual,
+    advance,
+    advance_state,
+    commit_predicted,
+    hermite_locate,
+    predict_nodal,
+    predict_nodal_residual,
+    predict_point_tables,
+    quadratic_forms,
+    weighted_rows,
+)
 from track_models.rail_mesh import TrackMesh
 from track_models.rail_modes import ModeSet
 
@@ -250,6 +269,7 @@ class ModalRail:
         self.modal_stiffness = mode_set.angular_frequencies**2
         self.modal_mass = np.ones(n)
         self._residual = residual
+        self._fast: dict | None = None  # prepare_time_loop
         mesh = self.mesh
         self._blocks: dict[str, _Block] = {}
         self._row_of: dict[str, np.ndarray] = {}
@@ -270,6 +290,10 @@ class ModalRail:
         self._element_dofs = {
             "lateral": mesh.element_dofs[:, [0, 1, 6, 7]],
             "vertical": mesh.element_dofs[:, [2, 3, 8, 9]],
+        }
+        # table rows of each element's 4 Hermite dofs, per block (one gather per step in the time loop)
+        self._element_rows = {
+            name: np.ascontiguousarray(self._row_of[name][dofs]) for name, dofs in self._element_dofs.items()
         }
         self.reset()
 
@@ -364,14 +388,14 @@ class ModalRail:
         if self._residual is None:
             return np.zeros(len(element))
         out = np.empty(len(element))
-        _quadratic_forms(self._residual[direction], element, weights, out)
+        quadratic_forms(self._residual[direction], element, weights, out)
         return out
 
     def _locate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Element index and Hermite weights at positions (already checked)."""
         element = np.empty(len(x), dtype=np.int64)
         weights = np.empty((len(x), 4))
-        _hermite_locate(x, self.mesh.element_length, self.mesh.n_elements, element, weights)
+        hermite_locate(x, self.mesh.element_length, self.mesh.n_elements, element, weights)
         return element, weights
 
     # -- frequency domain -------------------------------------------------------------------------------
@@ -424,7 +448,7 @@ class ModalRail:
         block = self._blocks[direction]
         rows = self._row_of[direction][self._element_dofs[direction][element]]  # (n_p, 4)
         stacked = np.empty((len(element), block.table.shape[1]), dtype=complex)
-        _weighted_rows(block.table, rows, weights, stacked)
+        weighted_rows(block.table, rows, weights, stacked)
         r = block.n_coordinates
         return stacked[:, :r], stacked[:, r : 2 * r], stacked[:, 2 * r :]
 
@@ -488,7 +512,8 @@ class ModalRail:
             rows = self._row_of[name][self._element_dofs[name][located[0]]]
             u_free, v_free = np.empty(n), np.empty(n)
             g_u, g_v = np.empty((n, n)), np.empty((n, n))
-            _predict(block.table, rows, located[1], block.z, block.g, a, b, u_free, v_free, g_u, g_v)
+            predict_point_tables(block.table, rows, located[1], block.z, block.g, a, b, u_free, v_free, g_u,
+                                 g_v)
             residual = self._residual_at(name, *located)
             g_u[np.diag_indices(n)] += residual
             previous = self._residual_previous[name]
@@ -506,6 +531,128 @@ class ModalRail:
             u_free[k::2], v_free[k::2] = part[0], part[1]
             g_u[k::2, k::2], g_v[k::2, k::2] = part[2], part[3]
         return StepPrediction(u_free, v_free, g_u, g_v)
+
+    def prepare_time_loop(self, dt: float) -> None:
+        """Precompute for `predict_into` / `step_into` at the time step dt [s]: per block the nodal step
+        compliances D_u = Re(T_q diag(b) T_in^T), D_v = Re(T_v diag(b) T_in^T) over the table rows
+        (n_rows x n_rows each, so the wheels' compliance is a 4 x 4 Hermite contraction of D instead of
+        a sum over the modes) and the real and imaginary parts of the output tables.  Memory: 2 n_rows^2
+        + 4 n_rows r floats per block, so meant for short rails (a ``track_models.rail_window`` ring:
+        44 MB per 36 m rail at R = 300 m); without it the same numbers come from the point tables."""
+        dt = q.positive("dt", dt, "s")
+        self._fast = {"dt": dt}
+        for name, block in self._blocks.items():
+            _, b = block.coefficients(dt)
+            r = block.n_coordinates
+            t_in = block.table[:, :r] * b[None, :]
+            t_q, t_v = block.table[:, r : 2 * r], block.table[:, 2 * r :]
+            self._fast[name] = (
+                np.ascontiguousarray((t_q @ t_in.T).real),
+                np.ascontiguousarray((t_v @ t_in.T).real),
+                np.ascontiguousarray(t_q.real),
+                np.ascontiguousarray(t_q.imag),
+                np.ascontiguousarray(t_v.real),
+                np.ascontiguousarray(t_v.imag),
+            )
+
+    def twin(self) -> ModalRail:
+        """A second rail of the same model with its own integrator state at rest, sharing the read-only
+        modes, tables and `prepare_time_loop` arrays (the two rails of tangent track)."""
+        other = copy.copy(self)
+        other._blocks = {name: copy.copy(block) for name, block in self._blocks.items()}
+        other.reset()
+        return other
+
+    def predict_into(self, dt: float, positions: np.ndarray, free: np.ndarray,
+                     compliance: np.ndarray) -> None:
+        """`predict` (direction "both") written into arrays, for the time loop: the same numbers (to
+        rounding) without the per-call checks and allocations (dt > 0 and positions on the rail are the
+        caller's job); with `prepare_time_loop(dt)` done, through the precomputed nodal compliances.
+
+        free : ndarray (4, n)  Rows u_y, u_z [m], v_y, v_z [m/s] (``track_models.flexible_rail`` layout).
+        compliance : ndarray (4, n, n)  du_y/dF_y, du_z/dF_z [m/N], dv_y/dF_y, dv_z/dF_z [m/(s N)].
+        """
+        fast = self._fast if self._fast is not None and self._fast["dt"] == dt else None
+        if fast is not None and self._residual is not None:  # the time loop's path: one call per block
+            element, weights = self._locate(positions)
+            for d, name in enumerate(("lateral", "vertical")):
+                block = self._blocks[name]
+                a, b = block.coefficients(dt)
+                previous = self._residual_previous[name]
+                has_previous = previous is not None and previous.shape == positions.shape
+                predict_nodal_residual(*fast[name], self._element_rows[name], element, weights, block.z,
+                                       block.g, a, b, self._residual[name],
+                                       previous if has_previous else positions, has_previous, dt,
+                                       free[d], free[2 + d], compliance[d], compliance[2 + d])
+            return
+        x = self._positions(positions)
+        element, weights = self._locate(x)
+        for d, name in enumerate(("lateral", "vertical")):
+            block = self._blocks[name]
+            a, b = block.coefficients(dt)
+            rows = self._element_rows[name][element]
+            if fast is None:
+                predict_point_tables(block.table, rows, weights, block.z, block.g, a, b,
+                         free[d], free[2 + d], compliance[d], compliance[2 + d])
+            else:
+                predict_nodal(*fast[name], rows, weights, block.z, block.g, a, b,
+                               free[d], free[2 + d], compliance[d], compliance[2 + d])
+            if self._residual is not None:
+                previous = self._residual_previous[name]
+                has_previous = previous is not None and previous.shape == x.shape
+                add_residual(self._residual[name], element, weights, previous if has_previous else x,
+                              has_previous, dt, free[2 + d], compliance[d], compliance[2 + d])
+
+    def step_into(self, dt: float, positions: np.ndarray, forces: np.ndarray, displacement: np.ndarray,
+                  velocity: np.ndarray, prediction=None) -> None:
+        """`step` (direction "both") written into arrays, for the time loop (checks as `predict_into`).
+
+        forces : ndarray (n, 2)  (F_y, F_z) on the rail [N], finite. displacement, velocity : ndarray
+        (n, 2)  End-of-step (u_y, u_z) [m] and (v_y, v_z) [m/s] at the positions (may be views).
+        prediction : (free, compliance) or None  This step's `predict_into` arrays at the same positions
+            and dt: the end-of-step response is then u = u_free + G F (the prediction is exact), not
+            re-evaluated from the modes.
+        """
+        if prediction is not None and self._residual is not None:  # the time loop's path
+            element, weights = self._locate(positions)
+            free, compliance = prediction
+            for d, name in enumerate(("lateral", "vertical")):
+                block = self._blocks[name]
+                a, b = block.coefficients(dt)
+                residual_u = np.empty(len(positions))
+                commit_predicted(block.table, block.n_coordinates, self._element_rows[name], element, weights,
+                                 forces, d, block.z, block.g, a, b, free[d], free[2 + d], compliance[d],
+                                 compliance[2 + d], self._residual[name], residual_u, displacement, velocity)
+                self._residual_previous[name] = residual_u
+            return
+        x = self._positions(positions)
+        element, weights = self._locate(x)
+        n = len(x)
+        for d, name in enumerate(("lateral", "vertical")):
+            block = self._blocks[name]
+            a, b = block.coefficients(dt)
+            load = np.ascontiguousarray(forces[:, d])
+            rows = self._element_rows[name][element]
+            if prediction is None:
+                u_modal = np.empty(n)
+                v_modal = np.empty(n)
+                advance(block.table, rows, weights, load, block.z, block.g, a, b, u_modal, v_modal)
+            else:
+                advance_state(block.table, block.n_coordinates, rows, weights, load, block.z, block.g, a, b)
+                free, compliance = prediction
+                displacement[:, d] = free[d] + compliance[d] @ load
+                velocity[:, d] = free[2 + d] + compliance[2 + d] @ load
+            if self._residual is not None:
+                residual_u = self._residual_at(name, element, weights) * load
+                if prediction is None:
+                    u_modal += residual_u
+                    previous = self._residual_previous[name]
+                    if previous is not None and previous.shape == residual_u.shape:
+                        v_modal += (residual_u - previous) / dt
+                self._residual_previous[name] = residual_u
+            if prediction is None:
+                displacement[:, d] = u_modal
+                velocity[:, d] = v_modal
 
     def step(self, dt: float, positions, forces, direction: str = "vertical") -> RailPointResponse:
         """Advance all modes by one step with forces (on the rail, track frame) at positions.
@@ -534,7 +681,7 @@ class ModalRail:
                 rows = self._row_of[name][self._element_dofs[name][located[0]]]
                 u_modal = np.empty(len(x))
                 v_modal = np.empty(len(x))
-                _advance(block.table, rows, located[1], loads[name], block.z, block.g, a, b, u_modal, v_modal)
+                advance(block.table, rows, located[1], loads[name], block.z, block.g, a, b, u_modal, v_modal)
                 residual_u = self._residual_at(name, *located) * loads[name]
                 out_u[name] = u_modal + residual_u
                 out_v[name] = v_modal
@@ -553,112 +700,6 @@ class ModalRail:
                 np.column_stack([out_v["lateral"], out_v["vertical"]]),
             )
         return RailPointResponse(out_u[direction], out_v[direction])
-
-
-@numba.njit(cache=True)
-def _hermite_locate(x, h, n_elements, element, weights):  # pragma: no cover - compiled
-    """Element index and Hermite cubic weights (w_i, w_i', w_j, w_j') at positions x."""
-    for i in range(x.shape[0]):
-        e = min(int(x[i] / h), n_elements - 1)
-        xi = x[i] / h - e
-        xi2 = xi * xi
-        xi3 = xi2 * xi
-        element[i] = e
-        weights[i, 0] = 1.0 - 3.0 * xi2 + 2.0 * xi3
-        weights[i, 1] = h * (xi - 2.0 * xi2 + xi3)
-        weights[i, 2] = 3.0 * xi2 - 2.0 * xi3
-        weights[i, 3] = h * (xi3 - xi2)
-
-
-@numba.njit(cache=True)
-def _quadratic_forms(blocks, element, weights, out):  # pragma: no cover - compiled
-    """out[p] = weights[p] . blocks[element[p]] . weights[p] (point residual flexibility)."""
-    for i in range(element.shape[0]):
-        b = blocks[element[i]]
-        total = 0.0
-        for k in range(4):
-            for m in range(4):
-                total += weights[i, k] * b[k, m] * weights[i, m]
-        out[i] = total
-
-
-@numba.njit(cache=True)
-def _weighted_rows(table, rows, weights, out):  # pragma: no cover - compiled
-    """out[p] = sum_k weights[p, k] table[rows[p, k]] (Hermite interpolation of the tables)."""
-    n_points, width = out.shape
-    for i in range(n_points):
-        for j in range(width):
-            out[i, j] = 0.0
-        for k in range(rows.shape[1]):
-            w = weights[i, k]
-            row = rows[i, k]
-            for j in range(width):
-                out[i, j] += w * table[row, j]
-
-
-@numba.njit(cache=True)
-def _advance(table, rows, weights, loads, z, g, a, b, out_u, out_v):  # pragma: no cover - compiled
-    """One trapezoidal step of a block in place: g_new = input of the loads, z = a z + b (g + g_new),
-    then the modal displacement and velocity at the load points (real parts, conjugate pairs weighted)."""
-    r = z.shape[0]
-    n_points = rows.shape[0]
-    g_new = np.zeros(r, dtype=np.complex128)
-    for i in range(n_points):
-        for k in range(rows.shape[1]):
-            w = weights[i, k] * loads[i]
-            row = rows[i, k]
-            for j in range(r):
-                g_new[j] += w * table[row, j]
-    for j in range(r):
-        z[j] = a[j] * z[j] + b[j] * (g[j] + g_new[j])
-        g[j] = g_new[j]
-    for i in range(n_points):
-        su = 0.0
-        sv = 0.0
-        for k in range(rows.shape[1]):
-            w = weights[i, k]
-            row = rows[i, k]
-            for j in range(r):
-                zr = z[j].real
-                zi = z[j].imag
-                q = table[row, r + j]
-                v = table[row, 2 * r + j]
-                su += w * (q.real * zr - q.imag * zi)
-                sv += w * (v.real * zr - v.imag * zi)
-        out_u[i] = su
-        out_v[i] = sv
-
-
-@numba.njit(cache=True)
-def _predict(table, rows, weights, z, g, a, b, u_free, v_free, g_u, g_v):  # pragma: no cover - compiled
-    """Free response (force-free step) and end-of-step compliances of one block at the load points."""
-    r = z.shape[0]
-    n_points = rows.shape[0]
-    point = np.zeros((n_points, 3 * r), dtype=np.complex128)
-    for i in range(n_points):
-        for k in range(rows.shape[1]):
-            w = weights[i, k]
-            row = rows[i, k]
-            for j in range(3 * r):
-                point[i, j] += w * table[row, j]
-    for i in range(n_points):
-        su = 0.0
-        sv = 0.0
-        for j in range(r):
-            z_free = a[j] * z[j] + b[j] * g[j]
-            su += (point[i, r + j] * z_free).real
-            sv += (point[i, 2 * r + j] * z_free).real
-        u_free[i] = su
-        v_free[i] = sv
-        for m in range(n_points):
-            cu = 0.0
-            cv = 0.0
-            for j in range(r):
-                drive = b[j] * point[m, j]
-                cu += (point[i, r + j] * drive).real
-                cv += (point[i, 2 * r + j] * drive).real
-            g_u[i, m] = cu
-            g_v[i, m] = cv
 
 
 def _residual_flexibility(track: DiscreteTrack, mode_set: ModeSet) -> dict[str, np.ndarray]:

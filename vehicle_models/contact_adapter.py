@@ -2,20 +2,38 @@
 
 Why inside the residual (DESIGN Sec. 7): a Hertz spring of ~1e9 N/m held constant over a step (a
 pre-step, explicit coupling) adds negative damping of about omega_c dt / 2 and diverges within tenths of
-a second.  Here every wheelset gets one ``LoadForceVector`` and one ``LoadTorqueVector`` whose
-``loadVectorUserFunction`` returns the contact force and torque of the CURRENT Newton iterate: the
-loads read the iterate through numpy views of Exudyn's current ODE2 coordinates and velocities and a
-cache keyed on that state makes the (compiled) contact kernel run once per residual evaluation,
-however many loads ask.  The contact is not in the Jacobian (``computeLoadsJacobian = 0``): with
-dt = 7e-5 s, k_Hertz ~ 1e9 N/m and a 1.5 t wheelset, k dt^2 / m ~ 0.004, and the creep "dampers"
-(c ~ 1e6 N s/m at 50 km/h) give c dt / m ~ 0.05, so modified Newton with the mass-dominated Jacobian
-converges in ~2 iterations (measured: ``bench/vehicle.py``).  An ``ObjectGenericODE2`` with the
-contact in a force user function was measured too: the same iterations, ~2x the cost per step, and
-with the contact's numerical Jacobian frozen from an earlier state the iterations *increased*.
+a second.  Here the contact forces of all wheelsets are the constant ``forceVector`` of ONE
+``ObjectGenericODE2`` on the wheelset nodes (no mass, stiffness or damping of its own), and Exudyn's
+pre-Newton-residual user function (``mbs.SetPreNewtonResidualUserFunction``), which it calls before
+every residual of the implicit solver with the current Newton iterate already in the state vector,
+evaluates the (compiled) contact model at that iterate and writes the forces into the object: one Python
+call per residual for all contacts.  (Before: one ``LoadForceVector`` and one ``LoadTorqueVector`` with
+a Python ``loadVectorUserFunction`` per wheelset, 8 calls per residual for the car at ~2.7 us each;
+measured 2026-12-17 with 4 free bodies: 8 such loads +44 us per step, one pre-Newton call and one
+``SetObjectParameter`` +7 us, 2 residuals per step.)  The torque enters the rotation coordinates as
+J^T tau (``contact.kernels.node_generalized_forces``), what Exudyn's torque load does: the results are
+the same to rounding (a free spinning body under a constant torque: 3e-14 rad after 3000 steps,
+tests/unit/test_contact_adapter.py; the car on the R = 300 m curve over 0.35 s: wheel loads within
+2e-6 N of the per-wheelset loads, measured for issue 10).  Further global forces on other
+rigid-body nodes (the car's traction force) ride on the same object (``applied_force_nodes``,
+``applied_forces``).
+
+The contact is not in the Jacobian: the force vector is a constant of the object (the pre-Newton
+function is not called during Jacobian computation), as the loads were with ``computeLoadsJacobian =
+0``.  With dt = 7e-5 s, k_Hertz ~ 1e9 N/m and a 1.5 t wheelset, k dt^2 / m ~ 0.004, and the creep
+"dampers" (c ~ 1e6 N s/m at 50 km/h) give c dt / m ~ 0.05, so modified Newton with the
+mass-dominated Jacobian converges in ~2 iterations (measured: ``bench/vehicle.py``).  An
+``ObjectGenericODE2`` with the contact in its force user function was measured too: it enters the
+numerical Jacobian, and with the contact's numerical Jacobian frozen from an earlier state the
+iterations *increased*.
+
+The one residual Exudyn computes without a pre-Newton call is the initial one (initial accelerations at
+the solver's start): ``bind`` and ``evaluate_current`` therefore write the forces of the state they
+evaluate, and the time loop evaluates the initial state right before the solve.
 
 The views: ``GetODE2Coordinates(copy=False)`` returns a numpy view on Exudyn's current state vector.
 Its memory stays put during a solve (checked every step in the pre-step hook, which re-acquires it:
-``refresh_views``), so a load function costs one compiled state comparison plus the return.
+``refresh_views``), so the pre-Newton function costs one compiled state comparison plus the evaluation.
 """
 from __future__ import annotations
 
@@ -24,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contact.kernels import NODE_ROTATION_VECTOR, NODE_RXYZ
+from contact.kernels import NODE_ROTATION_VECTOR, NODE_RXYZ, node_generalized_forces
 from contact.model import ContactModel, WheelsetLayout
 
 logger = logging.getLogger(__name__)
@@ -71,23 +89,30 @@ class StateViews:
 
 
 class ContactAdapter:
-    """The Exudyn side of the wheel-rail contact: loads on the wheelset markers.
+    """The Exudyn side of the wheel-rail contact: the contact forces on the wheelset nodes.
 
     Parameters
     ----------
     mbs : exudyn.MainSystem  The (not yet assembled) system.
     markers : sequence of int  One rigid-body marker per wheelset at its centre (the node position),
-        in the order of the ContactModel's wheelsets.
+        in the order of the ContactModel's wheelsets; ``bind`` checks that each lies at its
+        wheelset's node (the forces act there).
     model_factory : callable  ``model_factory(layout) -> ContactModel``, called by ``bind`` after
         ``mbs.Assemble()`` when the coordinate layout is known.
     handles : sequence  Wheelset handles (node, axle_local, wheel_radius) for ``layout_from_handles``.
+    applied_force_nodes : sequence of int  Further rigid-body nodes (not wheelsets) that get a global
+        force at their position, ``applied_forces[j]`` [N] (e.g. the car body's traction force); the
+        values are read whenever the contact forces are written (every contact evaluation and the
+        first residual of every step).
 
     Use: ``adapter = ContactAdapter(mbs, markers, factory, handles)`` before ``mbs.Assemble()``, then
-    ``adapter.bind()`` after it; call ``adapter.refresh_views()`` and ``adapter.model.new_step()`` at
-    the start of every step (``cosim.timeloop`` does this in its pre-step function).
+    ``adapter.bind()`` after it (it installs the pre-Newton-residual function); call
+    ``adapter.refresh_views()`` and ``adapter.model.new_step()`` at the start of every step
+    (``cosim.timeloop`` does this in its pre-step function).  An error raised while evaluating the
+    contact in the solver is kept in ``error`` (Exudyn re-raises its own wrapper).
     """
 
-    def __init__(self, mbs, markers, model_factory, handles):
+    def __init__(self, mbs, markers, model_factory, handles, applied_force_nodes=()):
         import exudyn.itemInterface as eii
 
         markers = [int(m) for m in markers]
@@ -100,23 +125,45 @@ class ContactAdapter:
         self._factory = model_factory
         self.model: ContactModel | None = None
         self._views: StateViews | None = None
-        self.loads: list[tuple[int, int]] = []
-        for i, marker in enumerate(markers):
-            force = mbs.AddLoad(eii.LoadForceVector(
-                markerNumber=marker, bodyFixed=False,
-                loadVectorUserFunction=self._load_function(i, slice(0, 3)),
-                visualization=eii.VLoadForceVector(show=False)))
-            torque = mbs.AddLoad(eii.LoadTorqueVector(
-                markerNumber=marker, bodyFixed=False,
-                loadVectorUserFunction=self._load_function(i, slice(3, 6)),
-                visualization=eii.VLoadTorqueVector(show=False)))
-            self.loads.append((int(force), int(torque)))
+        self.error: BaseException | None = None
+        wheelset_nodes = [int(h.node) for h in self.handles]
+        extra = [int(n) for n in applied_force_nodes]
+        if len(set(wheelset_nodes + extra)) != len(wheelset_nodes) + len(extra):
+            raise ValueError(f"wheelset nodes {wheelset_nodes} and applied-force nodes {extra} must be "
+                             f"distinct")
+        self.nodes = wheelset_nodes + extra
+        self.applied_forces = np.zeros((len(extra), 3))
+        n = 6 * len(self.nodes)
+        self.force_vector = np.zeros(n)
+        self._rotation = np.zeros((3, 3))
+        self._written = -1  # model.evaluations of the forces in the object (-1: none yet)
+        # kept as Exudyn's ObjectIndex: SetObjectParameter takes it ~0.5 us faster than an int
+        self.force_object = mbs.AddObject(eii.ObjectGenericODE2(
+            nodeNumbers=self.nodes, massMatrix=np.zeros((n, n)),
+            forceVector=self.force_vector.tolist(),
+            visualization=eii.VObjectGenericODE2(show=False)))
 
     # -- set-up after Assemble -------------------------------------------------------------------
     def bind(self) -> ContactModel:
-        """Create the ContactModel from the assembled layout and take the state views."""
+        """Create the ContactModel from the assembled layout, take the state views, write the contact
+        forces of the initial state and install the pre-Newton-residual function."""
         if not self.mbs.systemIsConsistent:
             raise RuntimeError("ContactAdapter.bind: call mbs.Assemble() first")
+        for node in self.nodes:
+            node_kind(self.mbs, node)  # 6-coordinate rigid-body nodes only
+        for marker, handle in zip(self.markers, self.handles, strict=True):
+            data = self.mbs.GetMarker(marker)
+            if "nodeNumber" in data:  # MarkerNodeRigid
+                at_node = int(data["nodeNumber"]) == int(handle.node)
+            else:  # MarkerBodyRigid at the body's reference point
+                body = data.get("bodyNumber")
+                position = np.asarray(data.get("localPosition", np.zeros(3)), dtype=float)
+                offset = np.asarray(data.get("localHT", np.eye(4)), dtype=float)[0:3, 3]
+                at_node = body is not None and np.all(position == 0.0) and np.all(offset == 0.0) \
+                    and int(self.mbs.GetObject(body).get("nodeNumber", -1)) == int(handle.node)
+            if not at_node:
+                raise ValueError(f"marker {marker} is not at the node {handle.node} of its wheelset (the "
+                                 f"contact forces act at the node)")
         layout = layout_from_handles(self.mbs, self.handles)
         model = self._factory(layout)
         if not isinstance(model, ContactModel):
@@ -126,6 +173,8 @@ class ContactAdapter:
             raise ValueError("model_factory returned a model for a different number of wheelsets")
         self.model = model
         self.refresh_views()
+        self.evaluate_current(force=True)
+        self.mbs.SetPreNewtonResidualUserFunction(self.pre_residual)
         return model
 
     def refresh_views(self) -> None:
@@ -145,7 +194,7 @@ class ContactAdapter:
 
     @property
     def views(self) -> StateViews | None:
-        """The views of the current state (q, qd, qref) the loads read (None before ``bind``).
+        """The views of the current state (q, qd, qref) the contact reads (None before ``bind``).
 
         ``refresh_views`` re-acquires them: read them after it (e.g. in the pre-step function) rather than
         keeping them.
@@ -153,23 +202,37 @@ class ContactAdapter:
         return self._views
 
     def evaluate_current(self, force: bool = False) -> None:
-        """Evaluate the contact at the current state (for logging after a step; cached)."""
+        """Evaluate the contact at the current state (cached unless ``force``) and write its forces into
+        the system (the solver's initial residual reads them; module docstring)."""
         v = self._views
         if force:
             self.model.evaluate(v.q, v.qd, v.qref)
         else:
             self.model.evaluate_if_changed(v.q, v.qd, v.qref)
+        if self._written != self.model.evaluations:
+            self.write_forces()
 
-    # -- load user functions ---------------------------------------------------------------------
-    def _load_function(self, i: int, components: slice):
-        """Load user function of wheelset i: ``generalized[i, components]`` at the current iterate
-        (0:3 the force, 3:6 the torque)."""
-        def load(mbs, t, load_vector):
+    def write_forces(self) -> None:
+        """Write the latest evaluation's forces (and ``applied_forces``) into the force object."""
+        v = self._views
+        layout = self.model.layout
+        node_generalized_forces(v.q, v.qref, layout.index, layout.kind, self.model.generalized,
+                                self.applied_forces, self._rotation, self.force_vector)
+        self.mbs.SetObjectParameter(self.force_object, "forceVector", self.force_vector)
+        self._written = self.model.evaluations
+
+    # -- the pre-Newton-residual user function -----------------------------------------------------
+    def pre_residual(self, mbs, t, newton_iteration, discontinuous_iteration) -> None:
+        """Exudyn's PreNewtonResidualUserFunction: contact at the current iterate -> force object."""
+        try:
             v = self._views
-            self.model.evaluate_if_changed(v.q, v.qd, v.qref)
-            return self.model.generalized[i, components]
-
-        return load
+            model = self.model
+            evaluated = model.evaluate_if_changed(v.q, v.qd, v.qref)
+            if evaluated or newton_iteration == 0 or self._written != model.evaluations:
+                self.write_forces()
+        except BaseException as error:  # noqa: BLE001 - kept for the caller, re-raised through Exudyn
+            self.error = error
+            raise
 
     def check_finite(self) -> bool:
         """True if the current state and the contact forces are finite."""

@@ -41,6 +41,7 @@ import dataclasses
 import json
 import logging
 import math
+import shutil
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,10 +49,11 @@ from pathlib import Path
 import numpy as np
 from scipy.ndimage import uniform_filter1d
 
+import cosim.interrupts as interrupts
 import quantities as q
 from cosim.errors import CosimError, MultipassStopped, RunLogError
-from cosim.files import atomic_output, discard, partial_path, publish
-from cosim.post.multipass_file import MultipassResult, MultipassWriter
+from cosim.files import discard, partial_path, publish
+from cosim.post.multipass_file import MultipassResult, MultipassWriter, read_checkpoint
 from cosim.post.spectra import spectrum
 from cosim.post.wear_depth import DISTRIBUTIONS, MODELS, WEAR_COEFFICIENT, wear
 
@@ -267,6 +269,26 @@ def _spectrum_range(scenario, s: np.ndarray, spectrum_range) -> tuple[float, flo
     return lo, hi
 
 
+def _checkpoint(partial: Path, incomplete: Path, scenario_toml: str, settings: str) -> tuple[dict, Path]:
+    """(state, file) of the kept multi-pass with the most updates: the killed run's partial file or
+    multipass.incomplete.h5; CosimError if there is none or it was made for other inputs."""
+    found = []
+    for path in (partial, incomplete):
+        if path.exists():
+            try:
+                found.append((read_checkpoint(path), path))
+            except CosimError as e:
+                logger.warning("cannot resume from %s: %s", path, e)
+    if not found:
+        raise CosimError(f"--resume: no readable {incomplete.name} (or {partial.name}) "
+                         f"in {incomplete.parent}")
+    state, path = max(found, key=lambda item: item[0]["cumulative"][-1])
+    if state["scenario_toml"] != scenario_toml or json.loads(state["parameters"]) != json.loads(settings):
+        raise CosimError(f"--resume: {path} was made with another scenario or other multi-pass settings; "
+                         f"use the same ones, or --restart")
+    return state, path
+
+
 def multipass(
     scenario,
     out_dir,
@@ -276,6 +298,8 @@ def multipass(
     initial_profile=None,
     spectrum_range=None,
     progress: bool = True,
+    resume: bool = False,
+    restart: bool = False,
 ) -> MultipassResult:
     """Evolve the rail profile over many vehicle passes (Sec. 3.2, Eq. 35).
 
@@ -291,6 +315,11 @@ def multipass(
     spectrum_range : (s_start, s_end) [m], optional  Stretch analysed by the band spectra; default
         the circular curve body (whole profile if the runs do not reach it).
     progress : bool  tqdm progress bar over cumulative vehicles.
+    resume : bool  Continue the updates kept in ``multipass.incomplete.h5`` (or in the
+        ``multipass.h5.partial`` checkpoint a killed run left, if that holds more updates); the
+        scenario and settings must be those of the checkpoint.
+    restart : bool  Discard such a kept earlier run and start over.  Without `resume` or `restart` a
+        kept run is an error: completed work is never deleted unasked.
 
     Returns
     -------
@@ -303,12 +332,26 @@ def multipass(
     out_dir = Path(out_dir)
     (out_dir / "runs").mkdir(parents=True, exist_ok=True)
     final_path = out_dir / "multipass.h5"
-    # an earlier multi-pass in this folder: its partial or incomplete file and its pass logs would be
-    # mistaken for this run's
-    runs_dir = out_dir / "runs"
-    stale_runs = sorted(runs_dir.glob("pass_*.h5")) + sorted(runs_dir.glob("pass_*.h5.partial"))
-    for stale in [partial_path(final_path), out_dir / "multipass.incomplete.h5", *stale_runs]:
-        discard(stale)
+    partial = partial_path(final_path)
+    incomplete_path = out_dir / "multipass.incomplete.h5"
+    settings = json.dumps(dataclasses.asdict(params))
+    state = None
+    if resume:
+        state, source = _checkpoint(partial, incomplete_path, _scenario_toml(scenario), settings)
+        if source != partial:
+            shutil.copyfile(source, partial)  # the kept file stays as it is until superseded
+        logger.info("multi-pass: resuming %s at %d vehicles", source, state["cumulative"][-1])
+    else:
+        kept = [p for p in (incomplete_path, partial) if p.exists()]
+        if kept and not restart:
+            raise CosimError(f"{out_dir}: an earlier multi-pass kept its completed updates in "
+                             f"{kept[0].name}; continue it with --resume or discard it with --restart")
+        # an earlier multi-pass in this folder: its partial or incomplete file and its pass logs would be
+        # mistaken for this run's
+        runs_dir = out_dir / "runs"
+        stale_runs = sorted(runs_dir.glob("pass_*.h5")) + sorted(runs_dir.glob("pass_*.h5.partial"))
+        for stale in [partial, incomplete_path, *stale_runs]:
+            discard(stale)
 
     s = None
     z = None
@@ -340,148 +383,177 @@ def multipass(
     centres = None
     stopped_by = ""
     judged = None  # where the thresholds are evaluated (set once the profile grid exists)
-    bar = tqdm(total=params.max_vehicles, unit="vehicle", desc="multi-pass wear", disable=not progress)
-    settings = json.dumps(dataclasses.asdict(params))
+    if state is not None:
+        s, centres, z = state["s"], state["centres"], state["z"]
+        per_vehicle, z_at_sim = state["per_vehicle"], state["z_at_sim"]
+        last_sim_pass = state["last_sim_pass"]
+        history_n, history_sim = list(state["cumulative"]), list(state["simulated"])
+        history_bands = {side: list(state["band_levels"][side]) for side in ("left", "right")}
+        cumulative, k, n_sims = history_n[-1], len(history_n), sum(history_sim)
+        n_vehicles = int(math.ceil(state["vehicles"][-1] * params.growth_factor))
+        if state["last_run_file"] and Path(state["last_run_file"]).exists():
+            run_files.append(Path(state["last_run_file"]))
+        lo, hi = _spectrum_range(scenario, s, spectrum_range)  # as set after the first simulation
+        judged = (s >= lo) & (s <= hi) if params.feedback == "curve" else np.ones(s.size, bool)
+    bar = tqdm(total=params.max_vehicles, initial=cumulative, unit="vehicle", desc="multi-pass wear",
+               disable=not progress)
     try:
-        # the file is written as multipass.h5.partial and renamed when the loop completes (cosim.files)
-        with atomic_output(final_path) as partial, MultipassWriter(
-            partial, _scenario_toml(scenario), settings
-        ) as writer:
-            while cumulative < params.max_vehicles:
-                if k >= params.max_updates:
-                    raise RuntimeError(
-                        f"multi-pass stopped after max_updates = {params.max_updates} updates "
-                        f"at {cumulative} of {params.max_vehicles} vehicles"
-                    )
-                simulate = per_vehicle is None
-                if not simulate:
-                    dx = s[1] - s[0]
-                    amplitude = max(peak_amplitude(z[side][judged], dx, params.detrend_length) for side in z)
-                    change = max(
-                        peak_amplitude((z[side] - z_at_sim[side])[judged], dx, params.detrend_length)
-                        for side in z
-                    )
-                    simulate = change >= max(
-                        params.resimulate_relative * amplitude, params.resimulate_absolute
-                    )
-                run_file = ""
-                hops = None
-                if simulate:
-                    profile = None if s is None else runner_profile(scenario, s, z["left"], z["right"])
-                    target = out_dir / "runs" / f"pass_{k:04d}.h5"
-                    try:
-                        produced = Path(runner(scenario, target, rail_vertical_profile=profile))
-                    except (CosimError, KeyboardInterrupt) as error:
-                        if not history_n:
-                            raise  # nothing done yet: the simulation's own error is the whole story
-                        stopped_by = (str(error) if isinstance(error, CosimError)
-                                      else "interrupted (KeyboardInterrupt) during a simulation")
-                        logger.warning("multi-pass: simulation at %d vehicles stopped: %s", cumulative,
-                                       stopped_by)
-                        break
-                    n_sims += 1
-                    run_file = str(produced)
-                    hops = _unloaded(produced)
-                    result = {side: wear(produced, rail=side, **wear_options) for side in ("left", "right")}
-                    if s is None:
-                        x_lo = max(result["left"].x[0], result["right"].x[0])
-                        x_hi = min(result["left"].x[-1], result["right"].x[-1])
-                        n_cells = int(round((x_hi - x_lo) / params.grid)) + 1
-                        s = x_lo + np.arange(n_cells) * params.grid
-                        z = {"left": np.zeros(n_cells), "right": np.zeros(n_cells)}
-                        writer.write_grid(s)
-                    # wear outside a run's covered stretch is unknown: zero there (documented)
-                    per_vehicle = {
-                        side: np.interp(s, result[side].x, result[side].depth, left=0.0, right=0.0)
-                        for side in ("left", "right")
-                    }
-                    if params.feedback == "curve":
-                        weight = feedback_weight(scenario, s, params.feedback_taper)
+        # the file is written as multipass.h5.partial, a checkpoint after every update, and renamed
+        # when the loop completes (cosim.files); whatever stops the loop, the partial file is kept
+        with MultipassWriter(partial, _scenario_toml(scenario), settings,
+                             resume=state is not None) as writer:
+            try:
+                while cumulative < params.max_vehicles:
+                    if k >= params.max_updates:
+                        raise RuntimeError(
+                            f"multi-pass stopped after max_updates = {params.max_updates} updates "
+                            f"at {cumulative} of {params.max_vehicles} vehicles"
+                        )
+                    simulate = per_vehicle is None
+                    if not simulate:
+                        dx = s[1] - s[0]
+                        amplitude = max(peak_amplitude(z[side][judged], dx, params.detrend_length)
+                                        for side in z)
+                        change = max(
+                            peak_amplitude((z[side] - z_at_sim[side])[judged], dx, params.detrend_length)
+                            for side in z
+                        )
+                        simulate = change >= max(
+                            params.resimulate_relative * amplitude, params.resimulate_absolute
+                        )
+                    run_file = ""
+                    hops = None
+                    if simulate:
+                        profile = None if s is None else runner_profile(scenario, s, z["left"], z["right"])
+                        target = out_dir / "runs" / f"pass_{k:04d}.h5"
+                        try:
+                            produced = Path(runner(scenario, target, rail_vertical_profile=profile))
+                        except (CosimError, KeyboardInterrupt) as error:
+                            if not history_n:
+                                raise  # nothing done yet: the simulation's own error is the whole story
+                            signal_name = interrupts.received()
+                            if isinstance(error, KeyboardInterrupt) or signal_name:
+                                stopped_by = (f"interrupted ({signal_name or 'KeyboardInterrupt'}) "
+                                              f"during a simulation")
+                            else:
+                                stopped_by = str(error)
+                            (logger.info if signal_name else logger.warning)(
+                                "multi-pass: simulation at %d vehicles stopped: %s", cumulative, stopped_by)
+                            break
+                        n_sims += 1
+                        run_file = str(produced)
+                        hops = _unloaded(produced)
+                        result = {side: wear(produced, rail=side, **wear_options)
+                                  for side in ("left", "right")}
+                        if s is None:
+                            x_lo = max(result["left"].x[0], result["right"].x[0])
+                            x_hi = min(result["left"].x[-1], result["right"].x[-1])
+                            n_cells = int(round((x_hi - x_lo) / params.grid)) + 1
+                            s = x_lo + np.arange(n_cells) * params.grid
+                            z = {"left": np.zeros(n_cells), "right": np.zeros(n_cells)}
+                            writer.write_grid(s)
+                        # wear outside a run's covered stretch is unknown: zero there (documented)
                         per_vehicle = {
-                            side: _fed_back(per_vehicle[side], weight, s[1] - s[0], params.detrend_length)
-                            for side in per_vehicle
+                            side: np.interp(s, result[side].x, result[side].depth, left=0.0, right=0.0)
+                            for side in ("left", "right")
                         }
-                    z_at_sim = {side: z[side].copy() for side in z}
-                    last_sim_pass = k
-                    run_files.append(produced)
-                    if not params.keep_runs:
-                        for old in run_files[:-1]:
-                            if old.exists():
-                                old.unlink()
-                        run_files = run_files[-1:]
-                dx = s[1] - s[0]
-                if judged is None:
-                    # thresholds are judged where the short-wave wear is fed back: with feedback
-                    # "curve" on the analysed curve body only (outside it the fed-back running mean,
-                    # high-passed once more, leaves long-wave transition features that are no
-                    # corrugation and would set the pace); with "all" on the whole profile
+                        if params.feedback == "curve":
+                            weight = feedback_weight(scenario, s, params.feedback_taper)
+                            per_vehicle = {
+                                side: _fed_back(per_vehicle[side], weight, s[1] - s[0], params.detrend_length)
+                                for side in per_vehicle
+                            }
+                        z_at_sim = {side: z[side].copy() for side in z}
+                        last_sim_pass = k
+                        run_files.append(produced)
+                        if not params.keep_runs:
+                            for old in run_files[:-1]:
+                                if old.exists():
+                                    old.unlink()
+                            run_files = run_files[-1:]
+                    dx = s[1] - s[0]
+                    if judged is None:
+                        # thresholds are judged where the short-wave wear is fed back: with feedback
+                        # "curve" on the analysed curve body only (outside it the fed-back running mean,
+                        # high-passed once more, leaves long-wave transition features that are no
+                        # corrugation and would set the pace); with "all" on the whole profile
+                        lo, hi = _spectrum_range(scenario, s, spectrum_range)
+                        judged = ((s >= lo) & (s <= hi) if params.feedback == "curve"
+                                  else np.ones(s.size, bool))
+                    amplitude = max(peak_amplitude(z[side][judged], dx, params.detrend_length) for side in z)
+                    threshold = max(params.update_relative * amplitude, params.update_absolute)
+                    rate = max(
+                        peak_amplitude(per_vehicle[side][judged], dx, params.detrend_length)
+                        for side in per_vehicle
+                    )
+                    allowed = params.max_vehicles if rate == 0 else max(1, int(threshold / rate))
+                    n_update = int(min(n_vehicles, allowed, params.max_vehicles - cumulative))
+                    n_update = max(n_update, 1)
+                    for side in z:
+                        z[side] -= n_update * per_vehicle[side]  # Eq. (35): z_r(n) = z_r(n-1) - d
+                    cumulative += n_update
+                    bar.update(n_update)
                     lo, hi = _spectrum_range(scenario, s, spectrum_range)
-                    judged = (s >= lo) & (s <= hi) if params.feedback == "curve" else np.ones(s.size, bool)
-                amplitude = max(peak_amplitude(z[side][judged], dx, params.detrend_length) for side in z)
-                threshold = max(params.update_relative * amplitude, params.update_absolute)
-                rate = max(
-                    peak_amplitude(per_vehicle[side][judged], dx, params.detrend_length)
-                    for side in per_vehicle
-                )
-                allowed = params.max_vehicles if rate == 0 else max(1, int(threshold / rate))
-                n_update = int(min(n_vehicles, allowed, params.max_vehicles - cumulative))
-                n_update = max(n_update, 1)
-                for side in z:
-                    z[side] -= n_update * per_vehicle[side]  # Eq. (35): z_r(n) = z_r(n-1) - d
-                cumulative += n_update
-                bar.update(n_update)
-                lo, hi = _spectrum_range(scenario, s, spectrum_range)
-                keep = (s >= lo) & (s <= hi)
-                levels = {}
-                for side in ("left", "right"):
-                    spec = spectrum(s[keep], z[side][keep])
-                    if centres is None:
-                        centres = spec.centre_wavelength
-                        writer.write_bands(centres, spec.nominal_wavelength_mm, (lo, hi))
-                    levels[side] = spec.level
-                    history_bands[side].append(spec.level)
-                last = cumulative >= params.max_vehicles
-                stored = params.store_profiles == "all" or simulate or last
-                attrs = {
-                    "cumulative_vehicles": cumulative,
-                    "vehicles": n_update,
-                    "simulated": bool(simulate),
-                    "source_pass": last_sim_pass,
-                    "run_file": run_file,
-                    "max_change_m": float(n_update * rate),
-                    "amplitude_left_m": corrugation_amplitude(z["left"], dx, params.detrend_length),
-                    "amplitude_right_m": corrugation_amplitude(z["right"], dx, params.detrend_length),
-                    "peak_amplitude_left_m": peak_amplitude(z["left"][judged], dx, params.detrend_length),
-                    "peak_amplitude_right_m": peak_amplitude(
-                        z["right"][judged], dx, params.detrend_length
-                    ),
-                }
-                if hops is not None:
-                    attrs["unloaded_wheel_steps"] = hops[0]
-                    attrs["longest_unloaded_time_s"] = hops[1]
-                writer.write_pass(k, levels, per_vehicle if simulate else None, z if stored else None, attrs)
-                logger.info(
-                    "update %d: %d vehicles (cumulative %d), %s, max change %.3g m",
-                    k,
-                    n_update,
-                    cumulative,
-                    "simulated" if simulate else "reused",
-                    n_update * rate,
-                )
-                history_n.append(cumulative)
-                history_sim.append(bool(simulate))
-                n_vehicles = int(math.ceil(n_update * params.growth_factor))
-                k += 1
-            if stopped_by and history_n:
-                writer.write_profiles(k - 1, z)  # the profile the run stopped on
-            writer.finish(history_n, history_sim, history_bands, n_sims, stopped_by)
+                    keep = (s >= lo) & (s <= hi)
+                    levels = {}
+                    for side in ("left", "right"):
+                        spec = spectrum(s[keep], z[side][keep])
+                        if centres is None:
+                            centres = spec.centre_wavelength
+                            writer.write_bands(centres, spec.nominal_wavelength_mm, (lo, hi))
+                        levels[side] = spec.level
+                        history_bands[side].append(spec.level)
+                    last = cumulative >= params.max_vehicles
+                    stored = params.store_profiles == "all" or simulate or last
+                    attrs = {
+                        "cumulative_vehicles": cumulative,
+                        "vehicles": n_update,
+                        "simulated": bool(simulate),
+                        "source_pass": last_sim_pass,
+                        "run_file": run_file,
+                        "max_change_m": float(n_update * rate),
+                        "amplitude_left_m": corrugation_amplitude(z["left"], dx, params.detrend_length),
+                        "amplitude_right_m": corrugation_amplitude(z["right"], dx, params.detrend_length),
+                        "peak_amplitude_left_m": peak_amplitude(z["left"][judged], dx, params.detrend_length),
+                        "peak_amplitude_right_m": peak_amplitude(
+                            z["right"][judged], dx, params.detrend_length
+                        ),
+                    }
+                    if hops is not None:
+                        attrs["unloaded_wheel_steps"] = hops[0]
+                        attrs["longest_unloaded_time_s"] = hops[1]
+                    writer.write_pass(k, levels, per_vehicle if simulate else None, z if stored else None,
+                                      attrs)
+                    logger.info(
+                        "update %d: %d vehicles (cumulative %d), %s, max change %.3g m",
+                        k,
+                        n_update,
+                        cumulative,
+                        "simulated" if simulate else "reused",
+                        n_update * rate,
+                    )
+                    history_n.append(cumulative)
+                    history_sim.append(bool(simulate))
+                    n_vehicles = int(math.ceil(n_update * params.growth_factor))
+                    k += 1
+            except KeyboardInterrupt:  # between simulations: every update written so far is kept
+                if not len(writer.stored_passes()):
+                    raise
+                stopped_by = (f"interrupted ({interrupts.received() or 'KeyboardInterrupt'}) "
+                              f"between simulations")
+                logger.info("multi-pass stopped: %s", stopped_by)
+            if stopped_by:  # the summary from the stored updates (they may differ from the histories)
+                writer.finish(None, None, None, writer.stored_simulations(), stopped_by)
+            else:
+                writer.finish(history_n, history_sim, history_bands, n_sims, stopped_by)
             writer.close()
-            if stopped_by:
-                # published under a name no reader takes for a finished run; an earlier run's result in
-                # the same folder would read as this one's
-                incomplete = publish(partial, out_dir / "multipass.incomplete.h5")
-                discard(final_path)
-                raise MultipassStopped(cumulative, params.max_vehicles, str(incomplete), stopped_by)
+        if stopped_by:
+            # published under a name no reader takes for a finished run; an earlier run's result in
+            # the same folder would read as this one's
+            incomplete = publish(partial, incomplete_path)
+            discard(final_path)
+            raise MultipassStopped(cumulative, params.max_vehicles, str(incomplete), stopped_by)
+        publish(partial, final_path)
     finally:
         bar.close()
     return MultipassResult(

@@ -23,7 +23,9 @@ n_simulations, complete (bool), stopped_by (error message, "" when complete).
 
 The file is written as ``multipass.h5.partial`` (`cosim.files`) and renamed once complete; a loop that
 stops early publishes it as ``multipass.incomplete.h5`` instead (never as ``multipass.h5``, which
-readers take as a finished run).
+readers take as a finished run). The file is flushed after every update (`MultipassWriter.write_pass`),
+so even a killed loop leaves its completed updates readable in the partial file; a writer opened with
+``resume=True`` continues such a checkpoint (`cosim.post.evolution.multipass` with ``resume=True``).
 
 The rail profile after any number of vehicles n is rebuilt exactly from the file (`profile_at`): within
 update k it is z_(k-1) - (n - cum_(k-1)) d_k (Eq. 35 with the update's per-vehicle wear d_k), so it
@@ -55,6 +57,7 @@ __all__ = [
     "MultipassFile",
     "open_multipass",
     "read_multipass",
+    "read_checkpoint",
 ]
 
 FORMAT_VERSION = 1
@@ -117,13 +120,24 @@ class MultipassWriter(OpenHDF5):
     parameters : str  The loop settings as JSON text.
     """
 
-    def __init__(self, path, scenario_toml: str, parameters: str):
+    def __init__(self, path, scenario_toml: str, parameters: str, resume: bool = False):
         self.path = Path(path)
+        if resume:  # continue a checkpoint (a copy of multipass.incomplete.h5 or a killed run's partial)
+            self._file = h5py.File(self.path, "r+")
+            for name in ("summary",):
+                if name in self._file:
+                    del self._file[name]
+            for name in ("complete", "stopped_by", "n_simulations", "created_utc"):
+                if name in self._file.attrs:
+                    del self._file.attrs[name]
+            self._passes = self._file["passes"]
+            return
         self._file = h5py.File(self.path, "w")
         self._file.attrs["format_version"] = FORMAT_VERSION
         self._file.attrs["scenario_toml"] = scenario_toml
         self._file.attrs["parameters"] = parameters
         self._passes = self._file.create_group("passes")
+        self._file.flush()
 
     def write_grid(self, s: np.ndarray) -> None:
         """The profile grid /grid/s [m]."""
@@ -149,14 +163,30 @@ class MultipassWriter(OpenHDF5):
     ) -> None:
         """Update k: band levels [dB re 1 um], the per-vehicle wear [m] of a simulated update (else
         None), the profile after it [m] if stored (else None) and its attributes."""
-        group = self._passes.create_group(f"{k:05d}")
-        for side in SIDES:
-            group.create_dataset(f"band_level_{side}", data=band_levels[side]).attrs["units"] = "dB re 1 um"
-            if wear is not None:
-                group.create_dataset(f"wear_{side}", data=wear[side], **_PROFILE).attrs["units"] = "m"
-        if profiles is not None:
-            self.write_profiles(k, profiles)
-        group.attrs.update(dict(attrs))
+        name = f"{k:05d}"
+        try:
+            group = self._passes.create_group(name)
+            for side in SIDES:
+                level = group.create_dataset(f"band_level_{side}", data=band_levels[side])
+                level.attrs["units"] = "dB re 1 um"
+                if wear is not None:
+                    group.create_dataset(f"wear_{side}", data=wear[side], **_PROFILE).attrs["units"] = "m"
+            if profiles is not None:
+                self.write_profiles(k, profiles)
+            group.attrs.update(dict(attrs))
+        except BaseException:  # an interrupt half-way: the update is not in the file at all
+            if name in self._passes:
+                del self._passes[name]
+            raise
+        self._file.flush()  # a checkpoint: a killed process leaves every completed update readable
+
+    def stored_passes(self) -> list[str]:
+        """Names of the updates in the file, in order."""
+        return sorted(self._passes, key=int)
+
+    def stored_simulations(self) -> int:
+        """Number of simulated updates in the file."""
+        return sum(bool(self._passes[k].attrs["simulated"]) for k in self._passes)
 
     def write_profiles(self, k: int, profiles: Mapping[str, np.ndarray]) -> None:
         """The profiles z_r after update k [m], for the sides it does not hold yet."""
@@ -165,9 +195,17 @@ class MultipassWriter(OpenHDF5):
             if f"z_{side}" not in group:
                 group.create_dataset(f"z_{side}", data=profiles[side], **_PROFILE).attrs["units"] = "m"
 
-    def finish(self, cumulative_vehicles, simulated, band_levels: Mapping[str, list],
+    def finish(self, cumulative_vehicles, simulated, band_levels: Mapping[str, list] | None,
                n_simulations: int, stopped_by: str) -> None:
-        """The summary over all updates and the closing root attributes (complete unless stopped_by)."""
+        """The summary over all updates and the closing root attributes (complete unless stopped_by).
+
+        ``cumulative_vehicles`` None: the summary is rebuilt from the stored updates (a loop that was
+        interrupted or resumed)."""
+        if cumulative_vehicles is None:
+            keys = sorted(self._passes, key=int)
+            cumulative_vehicles = [int(self._passes[k].attrs["cumulative_vehicles"]) for k in keys]
+            simulated = [bool(self._passes[k].attrs["simulated"]) for k in keys]
+            band_levels = {side: [self._passes[k][f"band_level_{side}"][...] for k in keys] for side in SIDES}
         self._file.create_dataset("summary/cumulative_vehicles", data=np.asarray(cumulative_vehicles))
         self._file.create_dataset("summary/simulated", data=np.asarray(simulated))
         for side in SIDES:
@@ -312,6 +350,43 @@ def read_multipass(path) -> MultipassResult:
     """
     with open_multipass(path) as result_file:
         return result_file.result()
+
+
+def read_checkpoint(path) -> dict:
+    """The loop state stored in an incomplete multi-pass file, to continue it (`multipass(resume=True)`).
+
+    Returns {"scenario_toml", "parameters", "s", "centres", "cumulative", "vehicles", "simulated",
+    "band_levels" {side: [levels]}, "last_sim_pass", "last_run_file", "per_vehicle" {side: wear of the
+    last simulated update}, "z" {side: profile after the last update}, "z_at_sim" {side: profile the
+    last simulation ran on}}.  ResultsError naming the file if it holds no complete update.
+    """
+    path = Path(path)
+    with _readable(path), h5py.File(path, "r") as h5:
+        keys = sorted(h5["passes"], key=int)
+        if not keys:
+            raise ResultsError(f"{path}: no completed update to continue from")
+        passes = h5["passes"]
+        cumulative = [int(passes[k].attrs["cumulative_vehicles"]) for k in keys]
+        vehicles = [int(passes[k].attrs["vehicles"]) for k in keys]
+        simulated = [bool(passes[k].attrs["simulated"]) for k in keys]
+        last_sim = max(i for i, sim in enumerate(simulated) if sim)
+        source = passes[keys[last_sim]]
+        before_sim = cumulative[last_sim] - vehicles[last_sim]
+        return {
+            "scenario_toml": str(h5.attrs["scenario_toml"]),
+            "parameters": str(h5.attrs["parameters"]),
+            "s": h5["grid/s"][...],
+            "centres": h5["bands/centre_wavelength"][...],
+            "cumulative": cumulative,
+            "vehicles": vehicles,
+            "simulated": simulated,
+            "band_levels": {side: [passes[k][f"band_level_{side}"][...] for k in keys] for side in SIDES},
+            "last_sim_pass": int(keys[last_sim]),
+            "last_run_file": str(source.attrs["run_file"]),
+            "per_vehicle": {side: source[f"wear_{side}"][...] for side in SIDES},
+            "z": {side: _profile_at(h5, keys, side, cumulative[-1]) for side in SIDES},
+            "z_at_sim": {side: _profile_at(h5, keys, side, before_sim) for side in SIDES},
+        }
 
 
 def _profile_at(h5, keys: list[str], side: str, n: int, use_stored: bool = True):

@@ -202,7 +202,8 @@ def post_run(
     )
 
     summary: dict = {
-        "run": str(run_path),
+        # the log's name if it lies in the output folder (staged together, `cosim.outdir`), else its path
+        "run": run_path.name if run_path.parent.resolve() == out.resolve() else str(run_path),
         "scenario": scenario.name,
         "speed_m_s": speed,
         "radius_m": scenario.track.radius,

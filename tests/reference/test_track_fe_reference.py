@@ -277,9 +277,11 @@ def modal_errors(paper_track):
     return freqs, errors
 
 
-def test_modes_below_2500_hz_of_the_60_m_track(paper_track):
-    # DESIGN Sec. 7 measured 131 vertical modes below 2.5 kHz for a 60 m vertical rail; the first band
-    # holds n_bays = 100 modes (on-pad to pinned-pinned), the second band starts above 1442 Hz.
+def test_modes_below_2500_hz_of_the_60_m_track_snapshot(paper_track):
+    """SNAPSHOT: the count 131 is this code's own earlier output (DESIGN Sec. 7), pinned to catch a change
+    of the mesh or the eigensolver, not an independent reference."""
+    # SNAPSHOT: DESIGN Sec. 7 measured 131 vertical modes below 2.5 kHz for a 60 m vertical rail; the first
+    # band holds n_bays = 100 modes (on-pad to pinned-pinned), the second band starts above 1442 Hz.
     mode_set = paper_track.modes(2500.0)
     assert mode_set.count("vertical") == 131
     assert mode_set.count("coupled") == 0  # straight track

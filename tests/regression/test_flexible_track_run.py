@@ -18,6 +18,7 @@ References:
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -127,7 +128,10 @@ def tangent_track(tangent_runs):
     from track_models.discrete import DiscreteTrack
 
     data = tangent_runs[True]
-    track = DiscreteTrack(n_bays=int(round(data["rail_length"] / SLEEPER_SPACING)), radius=math.inf)
+    # the logged rail (the window's initial placement with track.rail_model = "window") plus 30 m: the
+    # wheels stay far from its ends while the window follows them (track_models.rail_window); the
+    # fasteners are on the same grid
+    track = DiscreteTrack(n_bays=int(round(data["rail_length"] / SLEEPER_SPACING)) + 50, radius=math.inf)
     return track, data["rail_origin"]
 
 
@@ -313,6 +317,37 @@ def test_flexible_run_through_a_canted_300m_curve(creep_update, rigid_canted_cur
     load = contacts[..., C_TZ].sum(axis=3).mean(axis=0)  # track-normal wheel load [N]
     s = contacts[..., 0, C_S].mean(axis=0)
     for side in range(2):
-        expected = _superposed_deflection(sim.rail.tracks[side], sim.rail.rail_coordinate(s[:, side]),
-                                          load[:, side])
+        # the full-length rail of the run's params (the window's fasteners are on its grid)
+        track = dataclasses.replace(sim.rail.tracks[side], n_bays=sim.rail.params.n_bays)
+        expected = _superposed_deflection(track, s[:, side] - sim.rail.params.origin, load[:, side])
         np.testing.assert_allclose(u_z[:, side], expected, rtol=0.01)
+
+
+# ------------------------------------------------------------------------------------------------
+# the rail window that follows the car against the full-length rails (track.rail_model)
+# ------------------------------------------------------------------------------------------------
+def test_window_rails_give_the_full_length_rails_wheel_loads_and_lateral_rail_motion():
+    # R = 300 m, 100 mm cant, 0.12 s after a 0.05 s settling run: the wheel loads and the lateral rail
+    # displacements at the 8 wheels on the rings that follow the car (track.rail_model = "window",
+    # track_models.rail_window) against the full-length rails.  Tolerances, looser than the 2 % of the
+    # 80 m comparison (docs, issue 10) because this run is short and mostly settling: the RMS difference
+    # over the 8 wheels below 2 % of the RMS dynamic part (signal minus its mean per wheel), and per
+    # wheel below 10 % of its own dynamic part (the rear bogie, still on the tangent, has only ~100 N
+    # of sleeper-passing dynamics: the two models' different mode sets make their transients differ by
+    # a few N).  Measured 2026-12-17: over the wheels 0.06 % (wheel load) and 0.06 % (lateral
+    # displacement), per wheel up to 2.5 % and 0.7 % (rear bogie)
+    results = {}
+    for model in ("full", "window"):
+        scenario = _curve(0.12, cant=0.1).with_overrides({"track.rail_model": model})
+        sim = build_simulation(scenario, settle_time=0.05)
+        recorder = ContactRecorder()
+        stats = integrate(sim, scenario.run_duration, writer=recorder)
+        assert stats["rail"]["not_converged"] == 0
+        results[model] = {"wheel load": recorder.contacts[..., C_N].sum(axis=3).reshape(-1, 8),
+                          "lateral rail displacement": recorder.rail[..., 0].reshape(-1, 8)}
+    for quantity, full in results["full"].items():
+        window = results["window"][quantity]
+        dynamic = np.mean((full - full.mean(axis=0)) ** 2, axis=0)
+        difference = np.mean((window - full) ** 2, axis=0)
+        assert math.sqrt(difference.mean() / dynamic.mean()) < 0.02, quantity
+        assert np.all(np.sqrt(difference / dynamic) < 0.10), quantity

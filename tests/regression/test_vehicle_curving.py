@@ -122,7 +122,7 @@ def test_run_log_reads_back_with_units(tmp_path):
 
 def test_interrupted_run_leaves_no_complete_file(tmp_path, monkeypatch):
     calls = {"n": 0}
-    original = timeloop.check_contacts  # as the time loop calls it
+    original = timeloop._post_kernel  # the time loop's per-step checks, called once per step
 
     def interrupt(*args, **kwargs):
         calls["n"] += 1
@@ -130,7 +130,7 @@ def test_interrupted_run_leaves_no_complete_file(tmp_path, monkeypatch):
             raise KeyboardInterrupt
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(timeloop, "check_contacts", interrupt)
+    monkeypatch.setattr(timeloop, "_post_kernel", interrupt)
     with pytest.raises(KeyboardInterrupt):
         run(_scenario().with_overrides({"solver.duration": 0.2}), tmp_path, progress=False)
     assert not (tmp_path / "run.h5").exists()

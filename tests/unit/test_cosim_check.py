@@ -145,10 +145,14 @@ def test_track_rows_hold_the_closed_forms(empty_report):
     assert pad.our_value < math.sqrt(40e6 / (m * 0.6)) / (2 * math.pi)
 
 
-def test_table2_rows(empty_report):
+def test_table2_rows_snapshot_of_the_fitted_track_frequencies(empty_report):
+    """SNAPSHOT: 208.2 / 175.8 / 164.3 Hz are this code's own earlier output (track_models.studies), pinned
+    to catch a change; the independent check of them is the paper's Table 2 (200 / 172 / 168 Hz, 5 %,
+    tests/regression/test_track_table2.py)."""
     report = empty_report
-    # track_models.studies docstring: k_z = 52.0 MN/m fitted on 0.6 m -> 208.2 / 175.8 / 164.3 Hz against the
-    # paper's 200 / 172 / 168 Hz (Table 2), all within the 5 % target; 0.05 Hz = the printed precision
+    # SNAPSHOT (not a reference): k_z = 52.0 MN/m fitted on 0.6 m -> 208.2 / 175.8 / 164.3 Hz as computed
+    # earlier by track_models.studies; the paper's 200 / 172 / 168 Hz (Table 2) are within the 5 % target;
+    # 0.05 Hz = the printed precision of the snapshot
     for spacing, predicted, paper in ((0.5, 208.2, 200.0), (0.7, 175.8, 172.0), (0.8, 164.3, 168.0)):
         r = row(report, f"track natural frequency, d_f = {spacing:g} m")
         assert r.paper_value == paper and r.our_value == pytest.approx(predicted, abs=0.05)
@@ -192,18 +196,19 @@ def test_run_rows_read_the_post_run_summary(summaries):
     s200, s1000 = written["radius_R200"], written["radius_R1000"]
     f = row(report, "G_c primary frequency, R = 200 m")
     assert f.our_value == s200["growth"]["general"]["primary_frequency_hz"]
-    # 5 % tolerance (Sec. 4.1 / Fig. 6a); the synthetic log is not a simulation, so either status may occur
-    assert f.status == (PASS if abs(f.our_value / 202.0 - 1) <= 0.05 else FAIL)
+    # the synthetic log is not a simulation: the status is computed (PASS or FAIL), which one is not known
+    # here; fixed inputs of known outcome: tests/unit/test_paper_check_outcomes.py
+    assert f.status in (PASS, FAIL)
     assert "summary.json" in f.note
     assert row(report, "G_c primary frequency, R = 300 m").status == NOT_RUN
     g = row(report, "max G_c, R = 1000 m")
     assert g.our_value == s1000["growth"]["general"]["max_growth"]
-    assert g.status == (PASS if abs(math.log10(g.our_value / 0.87e-6)) <= 1 else FAIL)
+    assert g.status in (PASS, FAIL)  # computed; outcomes of fixed inputs: test_paper_check_outcomes.py
     # single pass only: wear after 10,000 vehicles = per-vehicle max x 10,000, in mm
     w = row(report, "inner-rail wear depth after 10,000 vehicles, R = 200 m")
     per_vehicle = s200["wear"]["rails"]["left"]["max_depth_per_vehicle_m"]  # left = inner (DESIGN Sec. 4)
     assert w.our_value == pytest.approx(per_vehicle * 1e4 * 1e3, rel=1e-12)
-    assert w.status == (PASS if 0.5 <= w.our_value / 0.117 <= 2 else FAIL) and "single pass" in w.note
+    assert w.status in (PASS, FAIL) and "single pass" in w.note  # as above
     cg = row(report, "CG rise at 100 Hz from 20,000 to 80,000 vehicles, R = 1000 m")
     assert cg.status == NOT_RUN and "12.0 dB by construction" in cg.note
     lam = row(report, "primary wear wavelength, R = 200 m")
@@ -231,7 +236,8 @@ def test_cli_prints_the_markdown_table(tmp_path, capsys):
     out = capsys.readouterr().out
     assert out.startswith("| Quantity | Source | Paper | Ours |")
     assert "NOT RUN" in out and "Tolerance reasons:" in out
-    assert status == (0 if ", 0 FAIL," in out else 1)
+    # an empty results folder: only the computed track rows, which all pass today (test above)
+    assert ", 0 FAIL," in out and status == 0
 
 
 # -- rows from a multipass result ----------------------------------------------------------------------------
@@ -266,13 +272,13 @@ def test_multipass_rows_are_computed(multipass_results):
     ]
     cg = row(report, "CG rise at 100 Hz from 20,000 to 80,000 vehicles, R = 200 m")
     assert cg.our_value == pytest.approx(levels[1] - levels[0], abs=1e-9)  # dB, float rounding only
-    assert cg.status == (PASS if abs(cg.our_value - 10.0) <= 3.0 else FAIL)  # Fig. 9: +10 dB, 3 dB
+    assert cg.status in (PASS, FAIL)  # computed (Fig. 9: +10 dB, 3 dB); the synthetic feedback decides which
     # wear depth after 10,000 vehicles: max over the curve body of z(0) - z(10,000), z(0) = 0 (no initial
     # irregularity), from the independent run stopped at 10,000
     wear = row(report, "inner-rail wear depth after 10,000 vehicles, R = 200 m")
     expected_mm = float(np.max(-stops[10_000].profile["left"][keep])) * 1e3
     assert wear.our_value == pytest.approx(expected_mm, rel=1e-9)
-    assert "multipass.h5" in wear.note and wear.status == (PASS if 0.5 <= expected_mm / 0.117 <= 2 else FAIL)
+    assert "multipass.h5" in wear.note and wear.status in (PASS, FAIL)
     # R = 1000 m has no multipass folder
     assert row(report, "CG rise at 100 Hz from 20,000 to 80,000 vehicles, R = 1000 m").status == NOT_RUN
 

@@ -166,7 +166,14 @@ def test_runner_failure_leaves_no_result_file(tmp_path):
     runner = FakeRunner(fail_on_call=1)
     with pytest.raises(RuntimeError, match="simulated solver failure"):
         multipass(SCENARIO, tmp_path, PARAMS, runner=runner, progress=False)
-    assert not (tmp_path / "multipass.h5").exists() and not (tmp_path / "multipass.h5.partial").exists()
+    assert not (tmp_path / "multipass.h5").exists()
+    # the partial file stays as the checkpoint of the one completed update (issue 13: nothing done is
+    # lost, `multipass(resume=True)` continues it); it is no result file
+    from cosim.post.multipass_file import read_checkpoint
+
+    kept = read_checkpoint(tmp_path / "multipass.h5.partial")  # the updates before the 2nd simulation
+    assert kept["cumulative"][0] == PARAMS.initial_vehicles and kept["simulated"] == [True] + [False] * (
+        len(kept["simulated"]) - 1)
 
 
 def test_a_simulation_error_part_way_keeps_the_updates_done(tmp_path):

@@ -1,0 +1,239 @@
+"""Compiled per-step kernels of the modal rail (`track_models.modal.ModalRail`): Hermite location,
+the point tables, the trapezoidal step, the step prediction (from the point tables or from the
+precomputed nodal step compliances) and the point residual flexibility.
+
+The formulas are those of the `track_models.modal` docstring (trapezoidal rule on the diagonalised
+first-order modal equations, z_new = a z + b (g_old + g_new); conjugate pairs carried by one member,
+real response = real part with the pair weight already in the tables).  Plain arrays in, results
+written into the arrays given; no state of their own.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+__all__ = ["hermite_locate", "quadratic_forms", "weighted_rows", "advance", "advance_state",
+           "predict_point_tables", "predict_nodal", "add_residual", "predict_nodal_residual",
+           "commit_predicted"]
+
+
+@numba.njit(cache=True)
+def hermite_locate(x, h, n_elements, element, weights):  # pragma: no cover - compiled
+    """Element index and Hermite cubic weights (w_i, w_i', w_j, w_j') at positions x."""
+    for i in range(x.shape[0]):
+        e = min(int(x[i] / h), n_elements - 1)
+        xi = x[i] / h - e
+        xi2 = xi * xi
+        xi3 = xi2 * xi
+        element[i] = e
+        weights[i, 0] = 1.0 - 3.0 * xi2 + 2.0 * xi3
+        weights[i, 1] = h * (xi - 2.0 * xi2 + xi3)
+        weights[i, 2] = 3.0 * xi2 - 2.0 * xi3
+        weights[i, 3] = h * (xi3 - xi2)
+
+
+@numba.njit(cache=True)
+def quadratic_forms(blocks, element, weights, out):  # pragma: no cover - compiled
+    """out[p] = weights[p] . blocks[element[p]] . weights[p] (point residual flexibility)."""
+    for i in range(element.shape[0]):
+        b = blocks[element[i]]
+        total = 0.0
+        for k in range(4):
+            for m in range(4):
+                total += weights[i, k] * b[k, m] * weights[i, m]
+        out[i] = total
+
+
+@numba.njit(cache=True)
+def weighted_rows(table, rows, weights, out):  # pragma: no cover - compiled
+    """out[p] = sum_k weights[p, k] table[rows[p, k]] (Hermite interpolation of the tables)."""
+    n_points, width = out.shape
+    for i in range(n_points):
+        for j in range(width):
+            out[i, j] = 0.0
+        for k in range(rows.shape[1]):
+            w = weights[i, k]
+            row = rows[i, k]
+            for j in range(width):
+                out[i, j] += w * table[row, j]
+
+
+@numba.njit(cache=True)
+def advance(table, rows, weights, loads, z, g, a, b, out_u, out_v):  # pragma: no cover - compiled
+    """One trapezoidal step of a block in place: g_new = input of the loads, z = a z + b (g + g_new),
+    then the modal displacement and velocity at the load points (real parts, conjugate pairs weighted)."""
+    r = z.shape[0]
+    n_points = rows.shape[0]
+    g_new = np.zeros(r, dtype=np.complex128)
+    for i in range(n_points):
+        for k in range(rows.shape[1]):
+            w = weights[i, k] * loads[i]
+            row = rows[i, k]
+            for j in range(r):
+                g_new[j] += w * table[row, j]
+    for j in range(r):
+        z[j] = a[j] * z[j] + b[j] * (g[j] + g_new[j])
+        g[j] = g_new[j]
+    for i in range(n_points):
+        su = 0.0
+        sv = 0.0
+        for k in range(rows.shape[1]):
+            w = weights[i, k]
+            row = rows[i, k]
+            for j in range(r):
+                zr = z[j].real
+                zi = z[j].imag
+                q = table[row, r + j]
+                v = table[row, 2 * r + j]
+                su += w * (q.real * zr - q.imag * zi)
+                sv += w * (v.real * zr - v.imag * zi)
+        out_u[i] = su
+        out_v[i] = sv
+
+
+@numba.njit(cache=True)
+def predict_point_tables(table, rows, weights, z, g, a, b, u_free, v_free, g_u,
+                         g_v):  # pragma: no cover - compiled
+    """Free response (force-free step) and end-of-step compliances of one block at the load points."""
+    r = z.shape[0]
+    n_points = rows.shape[0]
+    point = np.zeros((n_points, 3 * r), dtype=np.complex128)
+    for i in range(n_points):
+        for k in range(rows.shape[1]):
+            w = weights[i, k]
+            row = rows[i, k]
+            for j in range(3 * r):
+                point[i, j] += w * table[row, j]
+    for i in range(n_points):
+        su = 0.0
+        sv = 0.0
+        for j in range(r):
+            z_free = a[j] * z[j] + b[j] * g[j]
+            su += (point[i, r + j] * z_free).real
+            sv += (point[i, 2 * r + j] * z_free).real
+        u_free[i] = su
+        v_free[i] = sv
+        for m in range(n_points):
+            cu = 0.0
+            cv = 0.0
+            for j in range(r):
+                drive = b[j] * point[m, j]
+                cu += (point[i, r + j] * drive).real
+                cv += (point[i, 2 * r + j] * drive).real
+            g_u[i, m] = cu
+            g_v[i, m] = cv
+
+
+@numba.njit(cache=True)
+def advance_state(table, r, rows, weights, loads, z, g, a, b):  # pragma: no cover - compiled
+    """The state part of `advance`: g_new = input of the loads, z = a z + b (g + g_new), g = g_new."""
+    g_new = np.zeros(r, dtype=np.complex128)
+    for i in range(rows.shape[0]):
+        for k in range(rows.shape[1]):
+            w = weights[i, k] * loads[i]
+            row = rows[i, k]
+            for j in range(r):
+                g_new[j] += w * table[row, j]
+    for j in range(r):
+        z[j] = a[j] * z[j] + b[j] * (g[j] + g_new[j])
+        g[j] = g_new[j]
+
+
+@numba.njit(cache=True)
+def predict_nodal(d_u, d_v, q_re, q_im, v_re, v_im, rows, weights, z, g, a, b, u_free, v_free, g_u,
+                   g_v):  # pragma: no cover - compiled
+    """`predict_point_tables` through the precomputed nodal step compliances (ModalRail.prepare_time_loop)."""
+    r = z.shape[0]
+    n_points, n_w = rows.shape
+    z_re = np.empty(r)
+    z_im = np.empty(r)
+    for j in range(r):
+        zf = a[j] * z[j] + b[j] * g[j]
+        z_re[j] = zf.real
+        z_im[j] = zf.imag
+    for i in range(n_points):
+        su = 0.0
+        sv = 0.0
+        for k in range(n_w):
+            row = rows[i, k]
+            tu = 0.0
+            tv = 0.0
+            for j in range(r):
+                tu += q_re[row, j] * z_re[j] - q_im[row, j] * z_im[j]
+                tv += v_re[row, j] * z_re[j] - v_im[row, j] * z_im[j]
+            su += weights[i, k] * tu
+            sv += weights[i, k] * tv
+        u_free[i] = su
+        v_free[i] = sv
+        for m in range(n_points):
+            cu = 0.0
+            cv = 0.0
+            for k in range(n_w):
+                ra = rows[i, k]
+                for l in range(n_w):
+                    rb = rows[m, l]
+                    w = weights[i, k] * weights[m, l]
+                    cu += w * d_u[ra, rb]
+                    cv += w * d_v[ra, rb]
+            g_u[i, m] = cu
+            g_v[i, m] = cv
+
+
+@numba.njit(cache=True)
+def add_residual(blocks, element, weights, previous, has_previous, dt, v_free, g_u, g_v):  # pragma: no cover
+    """The point residual flexibility r of the loads on the compliance diagonal (u: r, v: r / dt) and
+    the backward-difference velocity of the previous step's residual response (`predict`)."""
+    for i in range(element.shape[0]):
+        b = blocks[element[i]]
+        r = 0.0
+        for k in range(4):
+            for m in range(4):
+                r += weights[i, k] * b[k, m] * weights[i, m]
+        g_u[i, i] += r
+        if has_previous:
+            g_v[i, i] += r / dt
+            v_free[i] -= previous[i] / dt
+
+
+@numba.njit(cache=True)
+def predict_nodal_residual(d_u, d_v, q_re, q_im, v_re, v_im, element_rows, element, weights, z, g, a, b,
+                           residual, previous, has_previous, dt, u_free, v_free, g_u,
+                           g_v):  # pragma: no cover - compiled
+    """`predict_nodal` and `add_residual` in one call, the table rows gathered here (the time loop's
+    prediction of one block: ``ModalRail.predict_into``)."""
+    n_points = element.shape[0]
+    rows = np.empty((n_points, element_rows.shape[1]), dtype=np.int64)
+    for i in range(n_points):
+        for k in range(element_rows.shape[1]):
+            rows[i, k] = element_rows[element[i], k]
+    predict_nodal(d_u, d_v, q_re, q_im, v_re, v_im, rows, weights, z, g, a, b, u_free, v_free, g_u, g_v)
+    add_residual(residual, element, weights, previous, has_previous, dt, v_free, g_u, g_v)
+
+
+@numba.njit(cache=True)
+def commit_predicted(table, r, element_rows, element, weights, forces, column, z, g, a, b, u_free, v_free,
+                     g_u, g_v, residual, residual_out, displacement, velocity):  # pragma: no cover - compiled
+    """Advance one block over the predicted step with the forces[:, column] at the load points
+    (`advance_state`), write the end-of-step response u = u_free + G_u F, v = v_free + G_v F into
+    displacement[:, column], velocity[:, column], and the static-correction response r F of the step into
+    residual_out (``ModalRail.step_into`` with a prediction)."""
+    n_points = element.shape[0]
+    rows = np.empty((n_points, element_rows.shape[1]), dtype=np.int64)
+    loads = np.empty(n_points)
+    for i in range(n_points):
+        loads[i] = forces[i, column]
+        for k in range(element_rows.shape[1]):
+            rows[i, k] = element_rows[element[i], k]
+    advance_state(table, r, rows, weights, loads, z, g, a, b)
+    for i in range(n_points):
+        su = u_free[i]
+        sv = v_free[i]
+        for m in range(n_points):
+            su += g_u[i, m] * loads[m]
+            sv += g_v[i, m] * loads[m]
+        displacement[i, column] = su
+        velocity[i, column] = sv
+    quadratic_forms(residual, element, weights, residual_out)
+    for i in range(n_points):
+        residual_out[i] *= loads[i]
