@@ -72,6 +72,13 @@ def test_sigterm_during_the_real_post_processing_keeps_the_old_results(tmp_path)
     """Item 2: SIGTERM (a batch scheduler) while `cosim run` post-processes (was: exit 134, a new log
     beside the old summary)."""
     out = tmp_path / "smoke"
-    assert cosim_real(out, tmp_path / "first.err").wait(timeout=300) == 0
-    for delay in (0.2, 1.0, 2.5):
-        interrupt(out, tmp_path, signal.SIGTERM, out / ".staging" / "run.h5", delay)
+    first = cosim_real(out, tmp_path / "first.err")
+    # how long the post-processing takes on this machine (from the finished log to the exit), so that
+    # the signals land inside it on a quiet machine too (a fixed 2.5 s missed it on a fast one)
+    wait_for_file(out / ".staging" / "run.h5", first, timeout=300)
+    t_log = time.monotonic()
+    assert first.wait(timeout=300) == 0
+    post = time.monotonic() - t_log
+    assert post > 0.5, f"post-processing took only {post:.2f} s: too short to interrupt reliably"
+    for fraction in (0.1, 0.4, 0.7):
+        interrupt(out, tmp_path, signal.SIGTERM, out / ".staging" / "run.h5", fraction * post)
