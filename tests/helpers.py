@@ -165,3 +165,26 @@ def curving_markdown(table) -> str:
                     f"| {r.expected_lateral_force / 1e3:.2f} "
                     f"| {r.lateral_force_ratio:.3f} | {r.speed_range[0]:.3f}-{r.speed_range[1]:.3f} |")
     return "\n".join(lines + sums)
+
+
+class ConeLookup:
+    """Test-only stand-in of contact.geometry.WheelRailLookup: a conical wheel of conicity `lam` (exact
+    lambda_e = lam) on a rail crown with constant Hertz curvatures, no flange point.
+
+    height_offset = lam dy, contact angle atan(lam), rolling radius r0 + lam dy; dy is measured from the
+    centred position (rail_offset = taping half distance). Defaults: curvature_a = 1.19 1/m ~ 1/(2 r0)
+    along the rolling direction, curvature_b = 1.67 1/m ~ 1/(2 x 0.3 m rail crown) across
+    (Johnson 1985 Sec. 4.1).
+    """
+
+    def __init__(self, lam: float = 0.05, r0: float = 0.42, curvature_a: float = 1.19,
+                 curvature_b: float = 1.67):
+        self.dy = np.arange(-0.015, 0.015 + 1e-12, 5e-5)
+        n = self.dy.size
+        self.height_offset = np.vstack([lam * self.dy, np.full(n, -1.0)])
+        self.rail_y = np.zeros((2, n))
+        self.wheel_y = np.vstack([-self.dy, np.zeros(n)])
+        self.rolling_radius = np.vstack([r0 + lam * self.dy, np.full(n, r0)])
+        self.contact_angle = np.vstack([np.full(n, math.atan(lam)), np.zeros(n)])
+        self.curvature_A = np.full((2, n), curvature_a)
+        self.curvature_B = np.full((2, n), curvature_b)

@@ -65,16 +65,7 @@ def advance(table, rows, weights, loads, z, g, a, b, out_u, out_v):  # pragma: n
     then the modal displacement and velocity at the load points (real parts, conjugate pairs weighted)."""
     r = z.shape[0]
     n_points = rows.shape[0]
-    g_new = np.zeros(r, dtype=np.complex128)
-    for i in range(n_points):
-        for k in range(rows.shape[1]):
-            w = weights[i, k] * loads[i]
-            row = rows[i, k]
-            for j in range(r):
-                g_new[j] += w * table[row, j]
-    for j in range(r):
-        z[j] = a[j] * z[j] + b[j] * (g[j] + g_new[j])
-        g[j] = g_new[j]
+    advance_state(table, r, rows, weights, loads, z, g, a, b)
     for i in range(n_points):
         su = 0.0
         sv = 0.0

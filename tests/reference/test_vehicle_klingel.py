@@ -30,6 +30,7 @@ exu = pytest.importorskip("exudyn")
 from contact import geometry, profiles  # noqa: E402
 from contact.model import ContactModel, CouplingOptions  # noqa: E402
 from contact.tables import build_contact_tables, contact_tables, track_table  # noqa: E402
+from tests.helpers import ConeLookup as _ConeLookup  # noqa: E402
 from track_models.alignment import Alignment  # noqa: E402
 from vehicle_models.contact_adapter import ContactAdapter  # noqa: E402
 from vehicle_models.wheelset import WheelsetParams, build_wheelset  # noqa: E402
@@ -44,19 +45,9 @@ WHEEL_LOAD = 61.8e3     # [N] static wheel load of the B-type car at AW2 (Vehicl
 INITIAL_YAW = 2.0e-3  # [rad]
 
 
-class ConeLookup:
-    """Test-only conical-wheel lookup (as tests/unit/test_contact_model.py): exact lambda_e = lam."""
-
-    def __init__(self, lam, r0=0.42):
-        self.dy = np.arange(-0.015, 0.015 + 1e-12, 5e-5)
-        n = self.dy.size
-        self.height_offset = np.vstack([lam * self.dy, np.full(n, -1.0)])
-        self.rail_y = np.zeros((2, n))
-        self.wheel_y = np.vstack([-self.dy, np.zeros(n)])
-        self.rolling_radius = np.vstack([r0 + lam * self.dy, np.full(n, r0)])
-        self.contact_angle = np.vstack([np.full(n, math.atan(lam)), np.zeros(n)])
-        self.curvature_A = np.full((2, n), 1.19)
-        self.curvature_B = np.full((2, n), 1.67)
+def ConeLookup(lam, r0=0.42):  # noqa: N802 - stands in for the lookup class
+    """The conical-wheel lookup of tests/helpers.py: exact lambda_e = lam."""
+    return _ConeLookup(lam, r0)
 
 
 def _simulate(tables, duration, lateral_stiffness=20e3, yaw_stiffness=20e3):

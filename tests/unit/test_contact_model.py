@@ -50,6 +50,7 @@ from cosim.assembly import SpeedControllerParams
 from cosim.curving import design_cant
 from cosim.errors import ContactLossError, CosimError, DerailmentError
 from cosim.safety import SafetyLimits, airborne_steps, check_contacts, nadal_limit
+from tests.helpers import ConeLookup as _ConeLookup
 from track_models.alignment import Alignment
 
 R0 = 0.42        # [m] nominal rolling radius
@@ -61,22 +62,9 @@ SPEED = 13.9     # [m/s] 50 km/h
 E, NU, G = 2.06e11, 0.28, 8.0e10
 
 
-class ConeLookup:
-    """Test-only stand-in of contact.geometry.WheelRailLookup for a conical wheel (module docstring).
-
-    dy is measured from the centred position here (rail_offset = taping half distance).
-    """
-
-    def __init__(self, lam=LAMBDA, r0=R0):
-        self.dy = np.arange(-0.015, 0.015 + 1e-12, 5e-5)
-        n = self.dy.size
-        self.height_offset = np.vstack([lam * self.dy, np.full(n, -1.0)])
-        self.rail_y = np.zeros((2, n))
-        self.wheel_y = np.vstack([-self.dy, np.zeros(n)])
-        self.rolling_radius = np.vstack([r0 + lam * self.dy, np.full(n, r0)])
-        self.contact_angle = np.vstack([np.full(n, math.atan(lam)), np.zeros(n)])
-        self.curvature_A = np.full((2, n), A_CURV)
-        self.curvature_B = np.full((2, n), B_CURV)
+def ConeLookup(lam=LAMBDA, r0=R0):  # noqa: N802 - stands in for the lookup class
+    """The conical-wheel lookup of tests/helpers.py with this module's constants."""
+    return _ConeLookup(lam, r0, A_CURV, B_CURV)
 
 
 @pytest.fixture(scope="module")

@@ -32,6 +32,7 @@ from contact.fastsim import creep_forces
 from contact.kernels import C_A, C_B, C_FX, C_FY, C_MZ, C_N, C_PHI, NODE_RXYZ
 from contact.model import ContactModel, WheelsetLayout
 from contact.tables import contact_tables, track_table
+from tests.helpers import ConeLookup as _ConeLookup
 from track_models.alignment import Alignment
 
 R0 = 0.42      # [m] nominal rolling radius (B-type car wheel)
@@ -41,20 +42,9 @@ E, NU, G = 2.06e11, 0.28, 8.0e10  # steel (the scenario defaults)
 SPEED = 13.9   # [m/s] 50 km/h
 
 
-class _Cone:
-    """Test-only stand-in of contact.geometry.WheelRailLookup: a cone of conicity LAMBDA on a rail crown
-    with constant Hertz curvatures (A along the rolling direction, B across)."""
-
-    def __init__(self, curvature_a: float, curvature_b: float):
-        self.dy = np.arange(-0.015, 0.015 + 1e-12, 5e-5)
-        n = self.dy.size
-        self.height_offset = np.vstack([LAMBDA * self.dy, np.full(n, -1.0)])
-        self.rail_y = np.zeros((2, n))
-        self.wheel_y = np.vstack([-self.dy, np.zeros(n)])
-        self.rolling_radius = np.vstack([R0 + LAMBDA * self.dy, np.full(n, R0)])
-        self.contact_angle = np.vstack([np.full(n, math.atan(LAMBDA)), np.zeros(n)])
-        self.curvature_A = np.full((2, n), curvature_a)
-        self.curvature_B = np.full((2, n), curvature_b)
+def _Cone(curvature_a: float, curvature_b: float):  # noqa: N802 - stands in for the lookup class
+    """The conical-wheel lookup of tests/helpers.py (conicity LAMBDA, radius R0) with these curvatures."""
+    return _ConeLookup(LAMBDA, R0, curvature_a, curvature_b)
 
 
 def _model(curvature_a: float, curvature_b: float, flexibility: str = "original") -> ContactModel:

@@ -20,6 +20,7 @@ import pytest
 from contact.kernels import C_N, NODE_RXYZ
 from contact.model import ContactModel, CouplingOptions, WheelsetLayout
 from contact.tables import contact_tables, track_table
+from tests.helpers import ConeLookup as _ConeLookup
 from track_models.alignment import Alignment
 from track_models.flexible_rail import FlexibleRail, FlexibleRailError, FlexibleRailParams
 from track_models.params import DEFAULT_TRACK
@@ -35,21 +36,9 @@ WHEEL_LOAD = 60e3    # [N] per wheel, about the B-type car's AW2 static wheel lo
 WHEELSET_MASS = 1539.0  # [kg] B-type motor wheelset (vehicle_models.parameter_sets.btype_guangzhou)
 
 
-class ConeLookup:
-    """Conical wheel on a rail crown as a stand-in for contact.geometry.WheelRailLookup (as in
-    tests/unit/test_contact_model.py): height_offset = lam dy, contact angle atan(lam), Hertz curvatures
-    A = 1/(2 r0), B = 1/(2 x 0.3 m), no flange point."""
-
-    def __init__(self, lam=LAMBDA, r0=R0):
-        self.dy = np.arange(-0.015, 0.015 + 1e-12, 5e-5)
-        n = self.dy.size
-        self.height_offset = np.vstack([lam * self.dy, np.full(n, -1.0)])
-        self.rail_y = np.zeros((2, n))
-        self.wheel_y = np.vstack([-self.dy, np.zeros(n)])
-        self.rolling_radius = np.vstack([r0 + lam * self.dy, np.full(n, r0)])
-        self.contact_angle = np.vstack([np.full(n, math.atan(lam)), np.zeros(n)])
-        self.curvature_A = np.full((2, n), 1.19)
-        self.curvature_B = np.full((2, n), 1.67)
+def ConeLookup(lam=LAMBDA, r0=R0):  # noqa: N802 - stands in for the lookup class
+    """The conical-wheel lookup of tests/helpers.py (Hertz curvatures 1.19 / 1.67 1/m)."""
+    return _ConeLookup(lam, r0)
 
 
 def _rxyz_state(x=0.0, z=R0, vz=0.0):
