@@ -38,19 +38,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+from vehicle import _cpu  # noqa: E402  (the bench scripts' one CPU-name reader)
 
 #: (tangent, transition, curve) [m] of the two alignments (80 m and 320 m).
 CASES = {"short": (10.0, 30.0, 40.0), "long": (40.0, 30.0, 250.0)}
-
-
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def _scenario(case: str, duration: float | None, rail_model: str):
