@@ -29,6 +29,7 @@ import numpy as np
 from contact import fastsim as _fastsim
 from contact import friction as _friction
 from contact import transient as _transient
+from contact.head_kernels import head_contact_kernel, head_parameters, head_rail_forces
 from contact.kernels import (
     C_ANGLE,
     C_FX,
@@ -337,6 +338,11 @@ class ContactModel:
     friction_law : str  "constant" (default, mu = friction) or "polach" (``contact.friction``: mu falls
         with the creep velocity from mu0 = friction).  polach_a [-], polach_b [s/m]: its parameters
         (default Polach 2005, dry rail).
+    rail_head_profile : contact.profiles.Profile or None  The rail profile as laid (inclined), needed
+        when the rail takes the forces at its head (a rail with ``head_loaded``, ``track_models.
+        head_window``): the contact points' levers about the shear centre (``contact.head_kernels``);
+        rail_cant [-] the inclination it is laid with.  Then ``rail_force`` is (n_ws, 2, 3) (F_y, F_z,
+        T [N m]).
 
     After ``evaluate(q, qd, qref)``: ``generalized[i]`` = (force, torque) on wheelset i (global),
     ``contacts[i, side, point, :]`` (CONTACT_FIELDS), ``wheelsets[i, :]`` (WHEELSET_FIELDS).
@@ -348,7 +354,8 @@ class ContactModel:
                  rail_vertical_profile=None, rail: RailInterface | None = None,
                  normal_damping: float | None = None, transient_creep: str = _transient.DEFAULT_TRANSIENT,
                  relaxation_factor: float | None = None, friction_law: str = "constant",
-                 polach_a: float = _friction.POLACH_DRY_A, polach_b: float = _friction.POLACH_DRY_B):
+                 polach_a: float = _friction.POLACH_DRY_A, polach_b: float = _friction.POLACH_DRY_B,
+                 rail_head_profile=None, rail_cant: float = 0.0):
         if normal_damping is None:
             normal_damping = DEFAULT_NORMAL_DAMPING
         nonnegative("normal_damping", normal_damping, "s/m")
@@ -425,13 +432,23 @@ class ContactModel:
         self._qd_cache: np.ndarray | None = None
         # step-compliant (flexible) rail: implicit contact-rail solve in every evaluation
         self.compliant = bool(getattr(self.rail, "step_compliant", False))
-        self.rail_force = np.zeros((n, 2, 2))
+        #: the rail takes the forces at its head: generalised forces (F_y, F_z, T) per wheel
+        self.head_loaded = self.compliant and bool(getattr(self.rail, "head_loaded", False))
+        n_force = 3 if self.head_loaded else 2
+        self.rail_force = np.zeros((n, 2, n_force))
+        if self.head_loaded:
+            if rail_head_profile is None:
+                raise ValueError("a rail loaded at the head needs rail_head_profile (the rail profile as "
+                                 "laid) for the contact points' levers")
+            self.head, self.head_z = head_parameters(float(self.rail.head_height), float(rail_cant),
+                                                     rail_head_profile)
+            self._head_work = np.zeros((6, 3, 3))
         # flexible wheelsets: the wheels' elastic motion before each evaluation, their forces after it
         self.flexible_wheels = self.layout.flexible
         self.elastic = np.zeros((n if self.flexible_wheels else 0, 2, 12))
         self.rim_forces = np.zeros((n, 2, 9))
         self._rail_positions = np.zeros((n, 2))       # workspace of _predict_rail
-        self._rail_commit_forces = np.zeros((n, 2, 2))  # workspace of commit_step
+        self._rail_commit_forces = np.zeros((n, 2, n_force))  # workspace of commit_step
         self._spar = np.array([self.options.rail_tolerance, float(self.options.rail_max_iterations)])
         self._sout = np.zeros(N_SOUT)
         self._rail_predicted = False   # the rail's step prediction matches the current step
@@ -447,9 +464,10 @@ class ContactModel:
             if not math.isclose(float(self.rail.time_step), self.options.time_step, rel_tol=1e-12):
                 raise ValueError(f"the rail's time_step {self.rail.time_step!r} s differs from the "
                                  f"coupling's {self.options.time_step!r} s")
-            if self.rail.free.shape != (2, 4, n) or self.rail.compliance.shape != (2, 4, n, n):
-                raise ValueError(f"the rail's free/compliance arrays must be (2, 4, {n}) and "
-                                 f"(2, 4, {n}, {n}), got {self.rail.free.shape} and "
+            m = 2 * n if self.head_loaded else n  # the head's layout: u_z, phi (track_models.head_kernels)
+            if self.rail.free.shape != (2, 4, m) or self.rail.compliance.shape != (2, 4, m, m):
+                raise ValueError(f"the rail's free/compliance arrays must be (2, 4, {m}) and "
+                                 f"(2, 4, {m}, {m}), got {self.rail.free.shape} and "
                                  f"{self.rail.compliance.shape}")
 
     def initialise_arc_lengths(self, s) -> None:
@@ -468,14 +486,24 @@ class ContactModel:
             if not self._rail_predicted:
                 self._predict_rail()
             rail = self.rail
-            self.active = flexible_contact_kernel(
-                q, qd, qref, self.layout.index, self.layout.kind, self.layout.axle_local,
-                self.layout.wheel_radius,
-                self.tables.data, self.track.data, self.rail_z, self.rail_motion, self.s_guess,
-                self.creep_hold, self.creep_lag, self.fpar, self.ipar, self._work, self._fout, self._axes,
-                self._arm, self._scratch, self.generalized, self.contacts, self.wheelsets,
-                rail.free, rail.compliance, self.rail_force, self._spar, self._sout, self.elastic,
-                self.rim_forces)
+            if self.head_loaded:
+                self.active = head_contact_kernel(
+                    q, qd, qref, self.layout.index, self.layout.kind, self.layout.axle_local,
+                    self.layout.wheel_radius,
+                    self.tables.data, self.track.data, self.rail_z, self.rail_motion, self.s_guess,
+                    self.creep_hold, self.creep_lag, self.fpar, self.ipar, self._work, self._fout, self._axes,
+                    self._arm, self._scratch, self.generalized, self.contacts, self.wheelsets,
+                    rail.free, rail.compliance, self.rail_force, self._spar, self._sout, self.elastic,
+                    self.rim_forces, self.head, self.head_z, self._head_work)
+            else:
+                self.active = flexible_contact_kernel(
+                    q, qd, qref, self.layout.index, self.layout.kind, self.layout.axle_local,
+                    self.layout.wheel_radius,
+                    self.tables.data, self.track.data, self.rail_z, self.rail_motion, self.s_guess,
+                    self.creep_hold, self.creep_lag, self.fpar, self.ipar, self._work, self._fout, self._axes,
+                    self._arm, self._scratch, self.generalized, self.contacts, self.wheelsets,
+                    rail.free, rail.compliance, self.rail_force, self._spar, self._sout, self.elastic,
+                    self.rim_forces)
             stats = self.rail_statistics
             iterations = int(self._sout[O_ITERATIONS])
             stats["solves"] += 1
@@ -558,8 +586,11 @@ class ContactModel:
         self._rail_predicted = True
 
     def set_rail_forces(self, forces) -> None:
-        """Start values of the forces ON THE RAIL (n_ws, 2, 2) [N] (e.g. the static wheel loads)."""
+        """Start values of the forces ON THE RAIL (n_ws, 2, 2) [N] (e.g. the static wheel loads); on a
+        rail loaded at the head (n_ws, 2, 3) with the torques [N m], or (n_ws, 2, 2) for zero torques."""
         f = np.asarray(forces, dtype=float)
+        if self.head_loaded and f.ndim == 3 and f.shape[2] == 2:
+            f = np.concatenate([f, np.zeros(f.shape[:2] + (1,))], axis=2)
         if f.shape != self.rail_force.shape or not np.all(np.isfinite(f)):
             raise ValueError(f"rail forces must be finite with shape {self.rail_force.shape}, got {f.shape}")
         self.rail_force[:] = f
@@ -579,6 +610,8 @@ class ContactModel:
         positions = self._rail_positions   # the next step's prediction positions (_predict_rail's)
         rail_step_boundary(self.contacts, self.s_guess, self.wheelsets, self.options.time_step, forces,
                            positions)
+        if self.head_loaded:
+            head_rail_forces(self.contacts, self.head, self.head_z, forces)
         if self._rail_fused:  # commit and the next step's prediction in one call
             self.rail.commit_and_begin(forces, positions)
             self._rail_predicted = True

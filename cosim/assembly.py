@@ -423,6 +423,10 @@ def build_simulation(scenario, rail_vertical_profile=None, options: CouplingOpti
                                      params.static_wheel_load(gravity))
     profile = None if rail_profile is None else rail_profile.profile
 
+    # the rail as laid: the contact points' levers about the shear centre of a rail loaded at its head
+    head_profile = (profiles.incline(rail, track.rail_inclination)
+                    if track.flexible and track.rail_contact_point == "head" else None)
+
     def factory(layout):
         model = ContactModel(layout, tables, table, friction=scenario.operation.friction,
                              shear_modulus=scenario.contact.shear_modulus, options=options,
@@ -432,7 +436,8 @@ def build_simulation(scenario, rail_vertical_profile=None, options: CouplingOpti
                              transient_creep=scenario.contact.transient_creep,
                              relaxation_factor=scenario.contact.relaxation_factor,
                              friction_law=scenario.contact.friction_law, polach_a=scenario.contact.polach_A,
-                             polach_b=scenario.contact.polach_B)
+                             polach_b=scenario.contact.polach_B,
+                             rail_head_profile=head_profile, rail_cant=track.rail_inclination)
         model.initialise_arc_lengths(car.wheelset_arc_lengths)
         if static_rail_force is not None:
             model.set_rail_forces(static_rail_force)
@@ -480,7 +485,13 @@ def _flexible_rail(scenario, options: CouplingOptions, s_from: float, s_to: floa
         return FlexibleRail(rail_params)
     car = by_name(scenario.vehicle.parameter_set, scenario.vehicle.load_case)
     # first to last wheelset, plus 0.1 m for the contacts' longitudinal offsets and wheelset motion
-    return RailWindow(rail_params, wheel_span=car.bogie_centre_distance + car.wheelbase + 0.1)
+    span = car.bogie_centre_distance + car.wheelbase + 0.1
+    if track.rail_contact_point == "head":
+        from track_models.head_window import HeadRailWindow
+
+        return HeadRailWindow(rail_params, wheel_span=span, head_height=track.rail_head_height,
+                              head_web_stiffness=track.head_web_stiffness)
+    return RailWindow(rail_params, wheel_span=span)
 
 
 def simulation_settings(options: CouplingOptions, end_time: float, n_steps: int):

@@ -266,6 +266,17 @@ class TrackSpec(_Section):
                            "each way (track_models.rail_window; cost and memory independent of the "
                            "alignment length), or \"full\", rails covering the wheels' whole path "
                            "(track_models.flexible_rail)", "choice", ("window", "full"))
+    rail_contact_point: str = _key("axis", "-", "flexible track: where the wheel-rail forces act on the "
+                                   "rail: \"axis\" (the beam axis, the rail's torsion not loaded) or "
+                                   "\"head\" (the contact point on the head, its torsion loaded: "
+                                   "track_models.head_window; window rail only)", "choice", ("axis", "head"))
+    rail_head_height: float = _key(0.1193, "m", "flexible track, rail_contact_point = \"head\": height of "
+                                   "the rail crown above the section's shear centre (CHN60 idealised "
+                                   "section, an ESTIMATE +-15 mm: track_models.rail_head)", "float")
+    head_web_stiffness: float = _key(math.inf, "N/m", "flexible track, rail_contact_point = \"head\": "
+                                     "series spring of the head-web (cross-section) flexibility at the "
+                                     "contact, inf for none (track_models.rail_head.head_web_stiffness "
+                                     "gives an estimate)", "float")
 
     def __post_init__(self):
         self._check_types()
@@ -288,6 +299,12 @@ class TrackSpec(_Section):
         # 1e-300 Hz gave a ZeroDivisionError, found by tests/fault/test_fault_property.py 2026-12-18)
         self._check(q.number, "rail_modes_max_frequency", minimum=50.0, maximum=2.0e4)
         self._check(q.nonnegative, "cant_ramp_vertical_radius")
+        self._check(q.number, "rail_head_height", minimum=0.02, maximum=0.2, note=" (CHN60: 0.1193 m)")
+        if self.head_web_stiffness != math.inf:
+            self._check(q.positive, "head_web_stiffness", note=" (inf for no head-web spring)")
+        if self.rail_contact_point == "head" and self.rail_model != "window":
+            self._fail("rail_contact_point", f"\"head\" needs rail_model = \"window\", got rail_model = "
+                                             f"{self.rail_model!r}")
         for key in ("fastener_cz", "fastener_cy", "pad_loss_factor"):
             if getattr(self, key) is not None:
                 self._check(q.nonnegative, key)

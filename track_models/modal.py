@@ -253,6 +253,7 @@ class ModalRail:
         modal_damping_matrix: np.ndarray,
         residual: dict[str, np.ndarray] | None = None,
         damping: str = "full",
+        torsion_field: bool = False,
     ):
         c_m = np.asarray(modal_damping_matrix, dtype=float)
         n = len(mode_set)
@@ -273,9 +274,13 @@ class ModalRail:
         mesh = self.mesh
         self._blocks: dict[str, _Block] = {}
         self._row_of: dict[str, np.ndarray] = {}
+        self.torsion_field = bool(torsion_field)
         for direction in ("lateral", "vertical"):
             modes = self._block_modes(direction)
-            field = np.sort(mesh.node_dofs[:, [0, 1] if direction == "lateral" else [2, 3]].ravel())
+            field = mesh.node_dofs[:, [0, 1] if direction == "lateral" else [2, 3]].ravel()
+            if direction == "vertical" and self.torsion_field:  # the twist rows too (rail head loaded)
+                field = np.concatenate([field, mesh.node_dofs[:, 4], mesh.mid_dofs])
+            field = np.sort(field)
             row_of = np.full(mesh.n_dofs, -1)
             row_of[field] = np.arange(len(field))
             self._row_of[direction] = row_of
@@ -295,6 +300,11 @@ class ModalRail:
         self._element_rows = {
             name: np.ascontiguousarray(self._row_of[name][dofs]) for name, dofs in self._element_dofs.items()
         }
+        if self.torsion_field:
+            # table rows of each element's 3 quadratic twist dofs (phi_i, phi_mid, phi_j) in the vertical-
+            # torsional block, padded to 4 columns (the 4th repeats phi_i and gets weight 0)
+            twist = self._row_of["vertical"][mesh.element_dofs[:, [4, 5, 10]]]
+            self._element_rows["torsional"] = np.ascontiguousarray(np.column_stack([twist, twist[:, 0]]))
         self.reset()
 
     # -- construction -----------------------------------------------------------------------------------

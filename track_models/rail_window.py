@@ -181,9 +181,11 @@ class RingTrack:
             out[i] = load @ u  # the load vector is also the read-out (virtual work)
         return out
 
-    def modal_rail(self, f_max: float, damping: str = "full") -> ModalRail:
+    def modal_rail(self, f_max: float, damping: str = "full", torsion_field: bool = False) -> ModalRail:
         """The ring's ``ModalRail``: modes to f_max [Hz], static correction, modal damping (as
-        ``ModalRail.from_track``: C_m = Phi^T C Phi plus the loss factor's modal term)."""
+        ``ModalRail.from_track``: C_m = Phi^T C Phi plus the loss factor's modal term).  torsion_field:
+        also tabulate the twist (``ModalRail(torsion_field=True)``, the loaded rail head of
+        ``track_models.head_window``), with its residual flexibility blocks ("torsional")."""
         f_max = q.positive("f_max", f_max, "Hz")
         track = self.track
         if f_max > track.resolved_frequency * (1 + 1e-9):
@@ -210,8 +212,8 @@ class RingTrack:
             c_m[np.diag_indices_from(c_m)] += (track.loss_factor * np.einsum("im,im->m", phi_ring,
                                                                               m["K_rail"] @ phi_ring)
                                                / mode_set.angular_frequencies)
-        residual = self._residual_flexibility(mode_set, statics)
-        rail = ModalRail(mode_set, c_m, residual, damping=damping)
+        residual = self._residual_flexibility(mode_set, statics, torsion_field)
+        rail = ModalRail(mode_set, c_m, residual, damping=damping, torsion_field=torsion_field)
         logger.info("RingTrack: %d bays, %d modes below %.0f Hz", track.n_bays, len(mode_set), f_max)
         return rail
 
@@ -222,14 +224,19 @@ class RingTrack:
         keep = np.setdiff1d(np.arange(len(ring_of)), self.track.mesh.node_dofs[-1])
         return keep[np.argsort(ring_of[keep])]
 
-    def _residual_flexibility(self, mode_set, statics) -> dict[str, np.ndarray]:
-        """Element blocks (n_el, 4, 4) of G_static - Phi Lambda^-1 Phi^T (``track_models.modal``), ring."""
+    def _residual_flexibility(self, mode_set, statics, torsion_field: bool = False) -> dict[str, np.ndarray]:
+        """Element blocks (n_el, 4, 4) of G_static - Phi Lambda^-1 Phi^T (``track_models.modal``), ring;
+        with torsion_field also "torsional": the twist dofs (phi_i, phi_mid, phi_j) of the vertical-
+        torsional block, padded with a zero 4th row and column (the pad of ``ModalRail``'s twist rows)."""
         mesh = self.track.mesh
         ring_of = self._numbering[0]
         lam = mode_set.angular_frequencies ** 2
         out = {}
-        for direction, columns in (("lateral", [0, 1, 6, 7]), ("vertical", [2, 3, 8, 9])):
-            dofs, stiffness = statics[direction]
+        parts = [("lateral", [0, 1, 6, 7]), ("vertical", [2, 3, 8, 9])]
+        if torsion_field:
+            parts.append(("torsional", [4, 5, 10]))
+        for direction, columns in parts:
+            dofs, stiffness = statics["vertical" if direction == "torsional" else direction]
             elem = mesh.element_dofs[:, columns]  # track dofs (n_el, 4)
             field = np.unique(ring_of[elem])
             local = np.searchsorted(dofs, field)
@@ -240,7 +247,10 @@ class RingTrack:
             index = np.searchsorted(field, ring_of[elem])
             g_static = static[index[:, :, None], index[:, None, :]]
             phi_e = mode_set.shapes[elem]
-            out[direction] = g_static - np.einsum("ekm,m,elm->ekl", phi_e, 1.0 / lam, phi_e)
+            block = g_static - np.einsum("ekm,m,elm->ekl", phi_e, 1.0 / lam, phi_e)
+            if len(columns) == 3:
+                block = np.pad(block, ((0, 0), (0, 1), (0, 1)))
+            out[direction] = np.ascontiguousarray(block)
         return out
 
 
@@ -263,13 +273,16 @@ class RailWindow(FlexibleRail):
             raise ValueError(f"params must be FlexibleRailParams, got {type(params).__name__}")
         self.wheel_span = float(wheel_span)
         super().__init__(params, n_wheelsets=n_wheelsets, n_bays=window_bays(params, wheel_span))
-        self._plan = _FusedPlan(self.modal, self.time_step, self.n_wheelsets)
+        self._plan = self._make_plan()
         self._x = np.zeros((2, self.n_wheelsets))
         self._fused_open = False
         self._synced = False   # the plan's views are what the blocks hold (checked by begin_step)
         self._adopted = False  # the rails' static-correction responses are the plan's rows
         logger.info("RailWindow: rings of %d bays (%.1f m) under %.2f m of wheelsets",
                     self.tracks[0].n_bays, self.length, self.wheel_span)
+
+    def _make_plan(self) -> _FusedPlan:
+        return _FusedPlan(self.modal, self.time_step, self.n_wheelsets)
 
     def _modal_rails(self, f_max: float) -> tuple[ModalRail, ModalRail]:
         first = RingTrack(self.tracks[0]).modal_rail(f_max)
@@ -388,7 +401,8 @@ class _FusedPlan:
         r = np.array([block.n_coordinates for block in self.blocks], dtype=np.int64)
         width = int(r.max())
         fast = [rail._fast[name] for rail, name in units]
-        n_rows = fast[0][0].shape[0]
+        rows_of = [arrays[0].shape[0] for arrays in fast]  # equal, but for the loaded head's twist rows
+        n_rows = max(rows_of)
         self.r = r
         self.d_u = np.zeros((n_units, n_rows, n_rows))
         self.d_v = np.zeros((n_units, n_rows, n_rows))
@@ -397,12 +411,12 @@ class _FusedPlan:
         self.a = np.zeros((n_units, width), dtype=complex)
         self.b = np.zeros((n_units, width), dtype=complex)
         for k, (block, arrays) in enumerate(zip(self.blocks, fast, strict=True)):
-            rk = int(r[k])
-            self.d_u[k] = arrays[0]
-            self.d_v[k] = arrays[1]
+            rk, nk = int(r[k]), rows_of[k]
+            self.d_u[k, :nk, :nk] = arrays[0]
+            self.d_v[k, :nk, :nk] = arrays[1]
             for table, source in zip(tables, arrays[2:], strict=True):
-                table[k, :, :rk] = source
-            table_in[k, :, :rk] = block.table[:, :rk]
+                table[k, :nk, :rk] = source
+            table_in[k, :nk, :rk] = block.table[:, :rk]
             a, b = block.coefficients(dt)
             self.a[k, :rk] = a
             self.b[k, :rk] = b
@@ -410,9 +424,9 @@ class _FusedPlan:
         self.table_f = table_in.view(np.float64)  # (U, n_rows, 2 R): re, im interleaved
         self._table_in = table_in
         for k, (rail, name) in enumerate(units):  # the rails' own arrays become views of the packed ones
-            rk = int(r[k])
-            rail._fast[name] = (self.d_u[k], self.d_v[k], self.q_re[k, :, :rk], self.q_im[k, :, :rk],
-                                self.v_re[k, :, :rk], self.v_im[k, :, :rk])
+            rk, nk = int(r[k]), rows_of[k]
+            rail._fast[name] = (self.d_u[k, :nk, :nk], self.d_v[k, :nk, :nk], self.q_re[k, :nk, :rk],
+                                self.q_im[k, :nk, :rk], self.v_re[k, :nk, :rk], self.v_im[k, :nk, :rk])
         self.element_rows = np.stack([rail._element_rows[name] for rail, name in units]).astype(np.int64)
         self.residual = np.stack([rail._residual[name] for rail, name in units])
         self.z = np.zeros((n_units, width), dtype=complex)
@@ -449,10 +463,10 @@ class _FusedPlan:
             held = rail._residual_previous[name]
             if held is self._previous_views[k]:
                 continue
-            if held is None or held.shape != self.previous[k].shape:
+            if held is None or held.shape != self._previous_views[k].shape:
                 self.has_previous[k] = 0  # left as it is: None means "no previous step" to the rail too
             else:
-                self.previous[k] = held
+                self._previous_views[k][:] = held
                 self.has_previous[k] = 1
                 rail._residual_previous[name] = self._previous_views[k]
 
