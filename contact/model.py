@@ -29,7 +29,7 @@ import numpy as np
 from contact import fastsim as _fastsim
 from contact import friction as _friction
 from contact import transient as _transient
-from contact.head_kernels import head_contact_kernel, head_parameters, head_rail_forces
+from contact.head_kernels import head_contact_kernel, head_rail_forces, lever_tables
 from contact.kernels import (
     C_ANGLE,
     C_FX,
@@ -440,9 +440,11 @@ class ContactModel:
             if rail_head_profile is None:
                 raise ValueError("a rail loaded at the head needs rail_head_profile (the rail profile as "
                                  "laid) for the contact points' levers")
-            self.head, self.head_z = head_parameters(float(self.rail.head_height), float(rail_cant),
-                                                     rail_head_profile)
+            self.head_height = float(self.rail.head_height)
+            self.levers = lever_tables(self.tables.data, float(self.tables.ddy), rail_head_profile,
+                                       self.head_height, float(rail_cant))
             self._head_work = np.zeros((6, 3, 3))
+            self._head_relax = np.zeros((n, 2, 5))
         # flexible wheelsets: the wheels' elastic motion before each evaluation, their forces after it
         self.flexible_wheels = self.layout.flexible
         self.elastic = np.zeros((n if self.flexible_wheels else 0, 2, 12))
@@ -494,7 +496,7 @@ class ContactModel:
                     self.creep_hold, self.creep_lag, self.fpar, self.ipar, self._work, self._fout, self._axes,
                     self._arm, self._scratch, self.generalized, self.contacts, self.wheelsets,
                     rail.free, rail.compliance, self.rail_force, self._spar, self._sout, self.elastic,
-                    self.rim_forces, self.head, self.head_z, self._head_work)
+                    self.rim_forces, self.levers, self.head_height, self._head_work, self._head_relax)
             else:
                 self.active = flexible_contact_kernel(
                     q, qd, qref, self.layout.index, self.layout.kind, self.layout.axle_local,
@@ -611,7 +613,7 @@ class ContactModel:
         rail_step_boundary(self.contacts, self.s_guess, self.wheelsets, self.options.time_step, forces,
                            positions)
         if self.head_loaded:
-            head_rail_forces(self.contacts, self.head, self.head_z, forces)
+            head_rail_forces(self.contacts, self.levers, self.fpar, forces)
         if self._rail_fused:  # commit and the next step's prediction in one call
             self.rail.commit_and_begin(forces, positions)
             self._rail_predicted = True
