@@ -8,7 +8,7 @@
     cosim check [RESULTS]
     cosim inspect RUN.h5
     cosim schema [--scenario | --log]
-    cosim modes SCENARIO.toml [--wheelset rigid|flexible|both] [--f-max HZ] [--out DIR]
+    cosim modes SCENARIO.toml [--wheelset rigid|flexible|both] [--f-max HZ] [--contact-point head|axis] ...
 
 Every command that writes holds its output folder exclusively and commits complete results only
 (`cosim.outdir`); SIGINT and SIGTERM end it with one line, status 130 / 143, keeping the work done
@@ -409,11 +409,18 @@ def cmd_modes(args: argparse.Namespace) -> int:
     models = {kind: modes(track.support, wheelset=kind, f_max=args.f_max, n_bays=args.n_bays,
                           parameter_set=scenario.vehicle.parameter_set, load_case=scenario.vehicle.load_case,
                           wheel_position=args.position, direction=track.direction,
-                          lateral_contact=args.lateral) for kind in kinds}
+                          lateral_contact=args.lateral, contact_point=args.contact_point)
+              for kind in kinds}
     _out(cm.table_text(models, min_wheelset_share=0.1))
+    from cosim.post.superharmonic_table import superharmonic_from_modes
+
+    harmonics = superharmonic_from_modes(models, scenario.operation.speed, track.sleeper_spacing)
     out_dir = Path(args.out) if args.out else RESULTS / scenario.name / "modes"
     with OutputFolder(out_dir, "modes") as folder:
         (folder.staging / "coupled_modes.csv").write_text(cm.csv_text(models))
+        harmonics.to_csv(folder.staging / "superharmonic_modes.csv")
+        (folder.staging / "superharmonic_modes.md").write_text(
+            harmonics.to_markdown(measured=tuple(args.mark or (80.0, 160.0))) + "\n")
         cm.plot_modes(models, folder.staging / "coupled_modes.png", f_max=args.f_max,
                       passing_frequency=scenario.operation.speed / track.sleeper_spacing,
                       measured=tuple(args.mark or (80.0, 160.0)),
@@ -522,6 +529,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-bays", type=int, default=36, help="bays per rail (default 36)")
     p.add_argument("--position", choices=("midspan", "sleeper"), default="midspan", help="wheel position")
     p.add_argument("--lateral", choices=("free", "stuck"), default="free", help="lateral contact")
+    p.add_argument("--contact-point", choices=("head", "axis"), default="head",
+                   help="contact on the rail head (default) or on the rail's beam axis")
     p.add_argument("--mark", type=float, action="append", default=None,
                    help="frequency [Hz] to mark (repeatable; default the field site's 80 and 160 Hz)")
     p.add_argument("--out", help="output folder (default results/NAME/modes)")

@@ -26,12 +26,34 @@ Model
   models see identical couplings.
 - Contact: at each wheel, a linearised Hertz spring k_H = 1.5 N / delta (`contact.hertz`,
   `HertzContact.normal_stiffness`) between the wheel's tread point at the bottom of the wheel
-  (`WheelsetFE.tread_displacement`, angle 0) and the rail's axis at the wheel position, for the static
-  wheel load N = (car mass / 8) g of the load case (`VehicleParams.static_wheel_load`; 61.8 kN at
-  AW2) and the centred S1002 / CHN60 (1:40) contact of `contact.geometry.contact_table`
-  (A = 1.19, B = 0.535 1/m: k_H = 1.46e9 N/m at 61.8 kN). The contact acts along the vertical; the
-  rail's contact point is on its axis (`DiscreteTrack` has no head-height or eccentricity offsets), so
-  rail torsion reaches the wheel only through the 1/R vertical-torsion coupling of the curved rail.
+  (`WheelsetFE.tread_displacement`, angle 0) and the rail's contact point (next item) at the wheel
+  position, for the static wheel load N = (car mass / 8) g of the load case
+  (`VehicleParams.static_wheel_load`; 61.8 kN at AW2) and the centred S1002 / CHN60 (1:40) contact of
+  `contact.geometry.contact_table` (A = 1.19, B = 0.535 1/m: k_H = 1.46e9 N/m at 61.8 kN). The
+  contact acts along the vertical.
+- Contact point (`contact_point`, default "head"): the rail's contact point is the head point, h =
+  `HeadGeometry.contact_height` above the shear centre (`CHN60_HEAD`: 119.3 mm, an estimate, see
+  `track_models.rail_head`) and e = `HeadGeometry.lateral_offset` from the section's symmetry plane
+  (default 0, the centred contact; e > 0 read towards the gauge side on both rails, so the two sides
+  stay mirror images). In the head model's convention (`track_models.rail_head`: phi_h > 0 moves the
+  head to +y) the head moves (u_y + h phi_h, u_z - e_y phi_h), e_y the offset along +y (vehicle y left).
+  `DiscreteTrack`'s own twist phi_DT is fixed by its curved-beam strains kappa_v = u_z'' - phi/R,
+  tau = phi' + u_z'/R: a rigid rotation theta of the curved rail about a horizontal axis through the
+  centre of curvature moves the axis u_z = theta R sin(x/R) and twists the sections by the angle that
+  makes both strains vanish, phi_DT = R u_z'' = -theta sin(x/R); the same rotation moves the head
+  point (h above the axis) radially outwards by -theta h sin(x/R) = h phi_DT (u_z upwards, as the
+  wheel's vertical it is coupled to). So phi_DT > 0 moves the head AWAY from the centre of curvature,
+  on both rails (they curve about the same centre): phi_h = s phi_DT with s = -1 in a left curve
+  (centre at +y) and s = +1 in a right curve; on tangent track phi_DT has no 1/R coupling and its sign
+  is a symmetry of the rail (s = -1 taken, as the time loop's `track_models.head_window.twist_sign`,
+  which derives the same signs). `twist_sign`, `contact_levers`; checked by the zero-strain
+  rigid rotation of the FE rail (tests/unit/test_coupled_modes_head.py). With the lateral contact
+  "free" the head offset acts only through e (with e = 0 "head" and "axis" give the same modes);
+  with "stuck" the lateral contact spring sees u_y + h phi_h and the rail's rocking (torsion) modes
+  couple to the wheelset. "axis" puts the contact on the beam axis (h = e = 0, the
+  model before 2026-12-18). `foot_coupling=True` also moves the lateral fastener to the rail foot
+  (`track_models.rail_head`'s [[k_y, -k_y d], [-k_y d, k_y d^2]] term on (u_y, phi_h), i.e. lever
+  s d on phi_DT; default off, as in `DiscreteTrack` and the time loop).
 - Lateral direction, the reading chosen: `lateral_contact = "free"` (default) leaves the wheel and the
   rail laterally uncoupled. Rolling contact transmits lateral force through creep, F = C22 G a b
   v_rel / V (Kalker), a *damper* at frequencies where the patch is crossed in much less than a period
@@ -65,18 +87,19 @@ contact springs, the primary springs or the "track", i.e. the rails and fastener
 wheelset-on-track resonance) or
 "wheelset torsion / bending / axial" (the wheelset's structure holds more strain energy than the
 springs; the class by `WheelsetFE.energy_split` as in `WheelsetFE.mode_table`); a rail mode is
-"<side> rail (<inner|outer>) <vertical|lateral|torsional|coupled>" (>= 90 % of that rail's kinetic
-energy in one field, else coupled, the rule of `track_models.rail_modes`), "both rails ..." when each
-rail holds >= 25 %, with "+ wheelset" appended when the wheelset holds >= 10 %.
+"<side> rail (<inner|outer>) <vertical|lateral|rocking>" (>= 90 % of that rail's kinetic energy in one
+field, the rule of `track_models.rail_modes`; "rocking" is the torsion field, the rail rolling about its
+shear centre), "<field>-<field>" (e.g. "lateral-rocking") when two fields hold >= 90 % together, else
+"coupled"; "both rails ..." when each rail holds >= 25 %, with "+ wheelset" appended when the wheelset
+holds >= 10 %.
 
 Approximations (stated, not hidden): undamped (no pad, creep or material damping: the frequencies are
 the undamped ones, a damped resonance peak can sit lower); contact linearised about the static load;
 one wheelset (the neighbouring wheelsets of the bogie, 2.2-2.5 m away, load the same rails); no vehicle
 above the primary suspension; no rolling (no moving load, gyroscopic terms or time-varying support);
-contact on the rail axis (no head height or eccentricity: `track_models.rail_head` has the head
-receptance with those offsets, not used here), so the lateral force of a "stuck" contact does not
-twist the rail; the tread point is on the rim plane (no rim offset); the rail profile is CHN60 for
-k_H whatever the scenario's rail_profile.
+the head geometry is an estimate (h +-15 mm, `track_models.rail_head`), the section is rigid (no
+head-web spring) and the fastener acts on the axis unless foot_coupling; the tread point is on the rim
+plane (no rim offset); the rail profile is CHN60 for k_H whatever the scenario's rail_profile.
 """
 
 from __future__ import annotations
@@ -91,6 +114,7 @@ import scipy.linalg
 import quantities as q
 from track_models.discrete import DiscreteTrack
 from track_models.params import TrackParams
+from track_models.rail_head import CHN60_HEAD, HeadGeometry
 from vehicle_models.wheelset_fe import U, V, W, WheelsetFE, calibrated
 
 __all__ = [
@@ -102,6 +126,8 @@ __all__ = [
     "rows_of",
     "hertz_stiffness",
     "mindlin_tangential_stiffness",
+    "contact_levers",
+    "twist_sign",
     "RAIL_HALF_SPACING",
     "MIN_FREQUENCY",
 ]
@@ -111,9 +137,11 @@ MIN_FREQUENCY = 0.5  # [Hz] modes below are zero modes (free spin) and not liste
 WHEELSETS = ("rigid", "flexible")
 POSITIONS = ("midspan", "sleeper")
 LATERAL = ("free", "stuck")
+CONTACT_POINTS = ("head", "axis")
 DIRECTIONS = ("left", "right")
 SIDES = ("left", "right")
 RAIL_FIELDS = ("lateral", "vertical", "torsional")
+RAIL_KIND = {"lateral": "lateral", "vertical": "vertical", "torsional": "rocking"}  # label of a field
 # rigid-body motions in the order of WheelsetFE.rigid_body_vectors: translations along the local axes
 # (x_l = axle = lateral, y_l = vertical, z_l = longitudinal), then rotations about them
 RIGID_MOTIONS = ("lateral", "vertical", "longitudinal", "spin", "yaw", "roll")
@@ -185,6 +213,9 @@ class CoupledSystem:
     wheelset : str  "rigid" or "flexible". x_wheel : float  Wheel position along the rails [m].
     inner : str  The side of the inner rail ("left"/"right"; "" on tangent track).
     contact_stiffness, lateral_stiffness : float  k_H and the lateral contact spring (0 if free) [N/m].
+    contact_point : str  "head" or "axis". head : HeadGeometry or None  The head geometry used (None on
+        the axis). levers : dict side -> {"lateral": L_y, "vertical": L_z}  The contact point's motion
+        per unit phi_DT [m/rad] (`contact_levers`).
     """
 
     stiffness: np.ndarray
@@ -201,6 +232,9 @@ class CoupledSystem:
     inner: str
     contact_stiffness: float
     lateral_stiffness: float
+    contact_point: str = "axis"
+    head: HeadGeometry | None = None
+    levers: dict | None = None
 
 
 @lru_cache(maxsize=4)
@@ -220,6 +254,26 @@ def _rail_radii(radius: float, direction: str) -> tuple[dict, str]:
     if radius <= RAIL_HALF_SPACING:
         raise ValueError(f"radius must be > {RAIL_HALF_SPACING} m (half the rail spacing), got {radius!r}")
     return {inner: radius - RAIL_HALF_SPACING, outer: radius + RAIL_HALF_SPACING}, inner
+
+
+def twist_sign(direction: str, curved: bool) -> float:
+    """s with phi_h = s phi_DT: the head-model twist (phi_h > 0 moves the head to +y, vehicle y left)
+    from `DiscreteTrack`'s phi_DT, which moves the head away from the centre of curvature (module
+    docstring, "Contact point"). Left curve (centre at +y): -1; right curve: +1; tangent track: -1
+    (the sign is then a symmetry of the rail; -1 as the time loop's `track_models.head_window`)."""
+    q.choice("direction", direction, DIRECTIONS)
+    return 1.0 if (curved and direction == "right") else -1.0
+
+
+def contact_levers(head: HeadGeometry | None, direction: str, curved: bool) -> dict:
+    """Motion of each rail's contact point per unit phi_DT [m/rad]: {side: {"lateral": s h,
+    "vertical": -s e_y}}, e_y = -e on the left rail, +e on the right (e > 0 towards the gauge side);
+    all zero for head=None (the contact on the axis)."""
+    if head is None:
+        return {side: {"lateral": 0.0, "vertical": 0.0} for side in SIDES}
+    s = twist_sign(direction, curved)
+    e_y = {"left": -head.lateral_offset, "right": head.lateral_offset}
+    return {side: {"lateral": s * head.contact_height, "vertical": -s * e_y[side]} for side in SIDES}
 
 
 def _row(n: int, index, weights) -> np.ndarray:
@@ -242,6 +296,9 @@ def build_system(
     contact_scale: float = 1.0,
     primary_scale: float = 1.0,
     element_length: float = 0.02,
+    contact_point: str = "head",
+    head: HeadGeometry = CHN60_HEAD,
+    foot_coupling: bool = False,
 ) -> CoupledSystem:
     """Assemble wheelset + two rails (module docstring for the model); the options are those of
     `wheelset_track_modes`. contact_scale, primary_scale [-] >= 0 multiply the contact and the primary
@@ -259,6 +316,9 @@ def build_system(
     q.nonnegative("contact_scale", contact_scale)
     q.nonnegative("primary_scale", primary_scale)
     q.positive("element_length", element_length, "m")
+    q.choice("contact_point", contact_point, CONTACT_POINTS)
+    if not isinstance(head, HeadGeometry):
+        raise ValueError(f"head must be a track_models.rail_head.HeadGeometry, got {head!r}")
     vehicle = by_name(parameter_set, load_case)
 
     radii, inner = _rail_radii(float(track.radius), direction)
@@ -293,7 +353,20 @@ def build_system(
         k_glob[np.ix_(idx, idx)] = (mats["K_rail"] + mats["K_support"])[f][:, f].toarray()
         m_glob[np.ix_(idx, idx)] = mats["M"][f][:, f].toarray()
 
-    # contact springs: tread point (bottom of the wheel) against the rail axis at x_wheel
+    if foot_coupling and head.foot_depth != 0.0:  # a rail property: also with the contact on the axis
+        from track_models.rail_head import _foot_offset_matrices  # the one place of the foot offset
+
+        # rail_head's foot moves u_y - d phi_h; here phi_h = s phi_DT, so its lever on phi_DT is s d
+        s_twist = twist_sign(direction, curved=not math.isinf(float(track.radius)))
+        for side in SIDES:
+            k_off, _ = _foot_offset_matrices(tracks[side], s_twist * head.foot_depth)
+            idx, f = rail_dofs[side], free[side]
+            k_glob[np.ix_(idx, idx)] += k_off[f][:, f].toarray()
+
+    # contact springs: tread point (bottom of the wheel) against the rail's contact point at x_wheel,
+    # the head point (u_y + h phi_h, u_z - e_y phi_h), phi_h = s phi_DT, or the axis (contact_levers)
+    levers = contact_levers(head if contact_point == "head" else None, direction,
+                            curved=not math.isinf(float(track.radius)))
     k_h, patch = hertz_stiffness(vehicle.static_wheel_load(), vehicle.wheel_radius)
     k_lat = 0.0
     if lateral_contact == "stuck":
@@ -306,6 +379,11 @@ def build_system(
         position = {}
         for field in ("vertical", "lateral"):
             dofs, weights = mesh.interpolation([x_wheel], field)
+            lever = levers[side][field]
+            if lever != 0.0:
+                dofs_t, weights_t = mesh.interpolation([x_wheel], "torsional")
+                dofs = np.concatenate([dofs, dofs_t], axis=1)
+                weights = np.concatenate([weights, lever * weights_t], axis=1)
             local = np.searchsorted(free[side], dofs[0])
             if not np.array_equal(free[side][local], dofs[0]):
                 raise RuntimeError("contact point on a constrained rail dof")  # the wheel is inside the rail
@@ -336,7 +414,8 @@ def build_system(
         stiffness=k_glob, mass=m_glob, wheelset_dofs=slice(0, n_ws), rail_dofs=rail_dofs, tracks=tracks,
         rail_free=free, fe=fe, rigid_vectors=rigid, springs=springs, wheelset=wheelset,
         x_wheel=float(x_wheel), inner=inner, contact_stiffness=k_h * contact_scale,
-        lateral_stiffness=k_lat * contact_scale,
+        lateral_stiffness=k_lat * contact_scale, contact_point=contact_point,
+        head=head if contact_point == "head" else None, levers=levers,
     )
 
 
@@ -426,8 +505,14 @@ def _label(system: CoupledSystem, phi, kinetic, strain, split) -> str:
 
     def rail_kind(sides) -> str:
         share = {f: sum(kinetic[f"{s} {f}"] for s in sides) for f in RAIL_FIELDS}
-        dominant = max(share, key=share.get)
-        return dominant if share[dominant] >= 0.9 * sum(share.values()) else "coupled"
+        first, second = sorted(share, key=share.get, reverse=True)[:2]
+        total = sum(share.values())
+        if share[first] >= 0.9 * total:
+            return RAIL_KIND[first]
+        if share[first] + share[second] >= 0.9 * total:  # e.g. "lateral-rocking": two fields coupled
+            pair = sorted((first, second), key=RAIL_FIELDS.index)
+            return "-".join(RAIL_KIND[f] for f in pair)
+        return "coupled"
 
     if min(rails.values()) >= 0.25:
         label = f"both rails {rail_kind(SIDES)}"
@@ -461,6 +546,9 @@ def wheelset_track_modes(
     contact_scale: float = 1.0,
     primary_scale: float = 1.0,
     element_length: float = 0.02,
+    contact_point: str = "head",
+    head: HeadGeometry = CHN60_HEAD,
+    foot_coupling: bool = False,
 ) -> tuple[CoupledModeRow, ...]:
     """The classified undamped modes of one wheelset on two rails below f_max (module docstring).
 
@@ -477,6 +565,13 @@ def wheelset_track_modes(
     lateral_contact : str  "free" (no lateral contact spring) or "stuck" (Mindlin no-slip stiffness).
     contact_scale, primary_scale : float  Factors [-] >= 0 on the contact and the primary springs.
     element_length : float  Target element length of the FE axle [m].
+    contact_point : str  "head" (default: the contact springs act at the rail head point, h above the
+        shear centre and e from the symmetry plane, module docstring) or "axis" (on the beam axis).
+    head : HeadGeometry  h = head.contact_height, e = head.lateral_offset (positive towards the gauge
+        side of each rail), d = head.foot_depth (default `CHN60_HEAD`, an estimate).
+    foot_coupling : bool  Also move each lateral fastener to the rail foot, d = head.foot_depth below
+        the shear centre (`track_models.rail_head`; with either contact point); default False, the
+        rail of `DiscreteTrack` and the time loop.
 
     Returns
     -------
@@ -486,7 +581,8 @@ def wheelset_track_modes(
         track, wheelset=wheelset, parameter_set=parameter_set, load_case=load_case, f_max=f_max,
         n_bays=n_bays, wheel_position=wheel_position, direction=direction,
         lateral_contact=lateral_contact, contact_scale=contact_scale, primary_scale=primary_scale,
-        element_length=element_length,
+        element_length=element_length, contact_point=contact_point, head=head,
+        foot_coupling=foot_coupling,
     )
     return rows_of(system, f_max)
 
@@ -507,9 +603,10 @@ def rows_of(system: CoupledSystem, f_max: float) -> tuple[CoupledModeRow, ...]:
 # ----------------------------------------------------------------------------------------------------
 CSV_COLUMNS = ("wheelset_model", "frequency_hz", "type", "kinetic_wheelset", "kinetic_left_rail",
                "kinetic_right_rail", "strain_wheelset", "strain_contact", "strain_primary",
-               "strain_rails")
+               "strain_rails", "kinetic_rail_rocking")
 TYPE_COLOURS = {"wheelset": "tab:red", "rail vertical": "tab:blue", "rail lateral": "tab:green",
-                "rail torsional": "tab:purple", "rail coupled": "tab:orange"}
+                "rail rocking": "tab:purple", "rail lateral-rocking": "tab:brown",
+                "rail coupled": "tab:orange"}
 
 
 def _shares(row: CoupledModeRow) -> tuple[float, ...]:
@@ -517,7 +614,7 @@ def _shares(row: CoupledModeRow) -> tuple[float, ...]:
     left = sum(k[f"left {f}"] for f in RAIL_FIELDS)
     right = sum(k[f"right {f}"] for f in RAIL_FIELDS)
     return (k["wheelset"], left, right, s["wheelset"], s["contact"], s["primary"],
-            s["left rail"] + s["right rail"])
+            s["left rail"] + s["right rail"], k["left torsional"] + k["right torsional"])
 
 
 def csv_text(models: dict) -> str:
@@ -539,29 +636,29 @@ def table_text(models: dict, min_wheelset_share: float = 0.0) -> str:
         out.append(f"{name} wheelset: {len(rows)} modes, {len(shown)} listed "
                    f"(wheelset kinetic share >= {min_wheelset_share:g})")
         out.append(f"{'f [Hz]':>9}  {'type':<42} {'T_ws':>5} {'T_L':>5} {'T_R':>5} "
-                   f"{'U_ws':>5} {'U_c':>5} {'U_p':>5} {'U_rail':>6}")
+                   f"{'U_ws':>5} {'U_c':>5} {'U_p':>5} {'U_rail':>6} {'T_rock':>6}")
         for r in shown:
             v = _shares(r)
             out.append(f"{r.frequency:9.2f}  {r.type:<42} " + " ".join(f"{x:5.2f}" for x in v[:6])
-                       + f" {v[6]:6.2f}")
+                       + f" {v[6]:6.2f} {v[7]:6.2f}")
         out.append("")
     return "\n".join(out)
 
 
 def type_group(row: CoupledModeRow) -> str:
-    """Colour group of a row: "wheelset" (wheelset kinetic share >= 0.5) or "rail <field>"."""
+    """Colour group of a row: "wheelset" (wheelset kinetic share >= 0.5), "rail lateral / vertical /
+    rocking / lateral-rocking" or "rail coupled" (any other mix of fields)."""
     if row.kinetic["wheelset"] >= 0.5:
         return "wheelset"
-    for field in RAIL_FIELDS + ("coupled",):
-        if row.type.split(" + ")[0].endswith(field):
-            return f"rail {field}"
-    return "rail coupled"
+    group = "rail " + row.type.split(" + ")[0].split()[-1]
+    return group if group in TYPE_COLOURS else "rail coupled"
 
 
 def plot_modes(models: dict, path, *, f_max: float = 1000.0, passing_frequency: float | None = None,
                measured=(), title: str = "") -> None:
     """Figure: each model's modes as vertical lines on 0..f_max [Hz] (one row per model, colour by
-    `type_group`, line height by the wheelset's kinetic share), the sleeper-passing harmonics
+    `type_group`, line height by the wheelset's kinetic share; a one-word name gets " wheelset"
+    appended as row label), the sleeper-passing harmonics
     n v / d_f [Hz] as faint ticks and the `measured` frequencies [Hz] marked."""
     import matplotlib
 
@@ -569,7 +666,7 @@ def plot_modes(models: dict, path, *, f_max: float = 1000.0, passing_frequency: 
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
-    fig, ax = plt.subplots(figsize=(11, 2.0 + 1.3 * len(models)))
+    fig, ax = plt.subplots(figsize=(11, 2.0 + 1.3 * len(models)))  # height: see the legend below
     names = list(models)
     for i, name in enumerate(names):
         y0 = len(names) - 1 - i
@@ -585,7 +682,8 @@ def plot_modes(models: dict, path, *, f_max: float = 1000.0, passing_frequency: 
     for f in measured:
         ax.axvline(f, color="k", lw=1.2, ls="--", zorder=0)
         ax.text(f, len(names) - 0.5, f" {f:g} Hz", fontsize=8, va="bottom")
-    ax.set_yticks(range(len(names)), [f"{n} wheelset" for n in reversed(names)])
+    ax.set_yticks(range(len(names)), [n if " " in n else f"{n} wheelset" for n in reversed(names)],
+                  fontsize=8)
     ax.set_xlim(0.0, f_max)
     ax.set_ylim(-0.6, len(names) - 0.2)
     ax.set_xlabel("frequency [Hz]")
@@ -595,8 +693,9 @@ def plot_modes(models: dict, path, *, f_max: float = 1000.0, passing_frequency: 
                               label=f"n v/d_f ({passing_frequency:.1f} Hz)"))
     if measured:
         handles.append(Line2D([], [], color="k", lw=1.2, ls="--", label="measured"))
-    ax.legend(handles=handles, fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.22),
-              frameon=False)
+    height = 2.0 + 1.3 * len(models)  # [in], as the figure; the legend 0.75 in below the axes
+    ax.legend(handles=handles, fontsize=7, ncol=4, loc="upper center",
+              bbox_to_anchor=(0.5, -0.75 / (height - 1.2)), frameon=False)
     if title:
         ax.set_title(title, fontsize=9)
     fig.tight_layout()
