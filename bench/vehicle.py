@@ -27,8 +27,9 @@ over 2 busy cores).  The machine is shared (2 cores, other jobs): medians of a f
 process CPU time printed alongside.
 
 Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/vehicle.py [--duration 1.0] [--repeat 3]
-[--tracks rigid,flexible] [--transient relaxation,steady] [--wheelsets rigid,flexible]`` from the project
-root (``--wheelsets rigid,flexible`` adds the flexible wheelset's line per track kind: issue 12).
+[--tracks rigid,flexible] [--transient relaxation,steady] [--wheelsets rigid,flexible] [--rail-head]``
+from the project root (``--wheelsets rigid,flexible`` adds the flexible wheelset's line per track kind,
+``--rail-head`` the line of the contact at the rail head: issue 12).
 """
 from __future__ import annotations
 
@@ -65,7 +66,8 @@ def _load() -> str:
 
 
 def _scenario(radius: float, cant_mm: float, duration: float, flexible: bool = False,
-              transient: str = "relaxation", wheelsets: str = "rigid") -> Scenario:
+              transient: str = "relaxation", wheelsets: str = "rigid",
+              contact_point: str = "axis") -> Scenario:
     return Scenario.from_dict({
         "vehicle": {"wheelset_model": wheelsets},
         "contact": {"transient_creep": transient},
@@ -73,7 +75,7 @@ def _scenario(radius: float, cant_mm: float, duration: float, flexible: bool = F
         "track": {"radius": radius, "cant_mm": cant_mm,
                   "tangent_length": 0.0 if radius == float("inf") else 5.0,
                   "transition_length": 0.0 if radius == float("inf") else 20.0,
-                  "curve_length": 200.0, "flexible": flexible},
+                  "curve_length": 200.0, "flexible": flexible, "rail_contact_point": contact_point},
         "operation": {"speed_kmh": 50.0},
         "solver": {"start": "steady", "duration": duration},
     })
@@ -93,9 +95,10 @@ def _timed(obj, name: str, timer: dict, key: str) -> None:
 
 
 def _one(radius: float, cant_mm: float, creep_update: str, duration: float, flexible: bool = False,
-         transient: str = "relaxation", wheelsets: str = "rigid") -> dict:
+         transient: str = "relaxation", wheelsets: str = "rigid", contact_point: str = "axis") -> dict:
     t_build = time.perf_counter()
-    sim = build_simulation(_scenario(radius, cant_mm, duration, flexible, transient, wheelsets),
+    scenario = _scenario(radius, cant_mm, duration, flexible, transient, wheelsets, contact_point)
+    sim = build_simulation(scenario,
                            options=CouplingOptions(creep_update=creep_update), settle_time=0.05)
     t_build = time.perf_counter() - t_build
     model = sim.model
@@ -139,6 +142,10 @@ def main(argv=None) -> int:
                         help="comma-separated vehicle.wheelset_model values (rigid, flexible); flexible "
                              "adds, per track kind, a line for the R = 300 m case with per-step creep "
                              "(R300 flexible ws) and a last line with its cost ratio to rigid wheelsets")
+    parser.add_argument("--rail-head", action="store_true",
+                        help="add a line for the R = 300 m flexible-track case with per-step creep and the "
+                             "contact forces at the rail head (track.rail_contact_point = \"head\", issue "
+                             "12) and its cost ratio to the axis contact")
     args = parser.parse_args(argv)
     transients = [t.strip() for t in args.transient.split(",") if t.strip()]
     kinds = [k.strip() for k in args.tracks.split(",") if k.strip()]
@@ -195,6 +202,21 @@ def main(argv=None) -> int:
                           f"(cpu {med['cpu_per_second'] / rigid_ws[1]:.2f})")
         print("per-step cost ratio flexible / rigid wheelsets, R300 creep=per_step (wall): "
               + ", ".join(ratios))
+    if args.rail_head and "flexible" in kinds:  # the loaded rail head (issue 12): R300, per-step creep
+        runs = [_one(300.0, 100.0, "per_step", args.duration, True, transients[0], "rigid", "head")
+                for _ in range(args.repeat)]
+        med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+        rest = med["us_per_step"] - med["contact_us_per_step"] - med["predict_us_per_step"] \
+            - med["commit_us_per_step"]
+        print(f"flexible {'R300 rail head':18s} creep=per_step {transients[0]:10s}: wall "
+              f"{med['wall_per_second']:.2f} s per simulated s (cpu {med['cpu_per_second']:.2f} s), "
+              f"{med['us_per_step']:.0f} us/step = contact {med['contact_us_per_step']:.0f} us + rail "
+              f"predict {med['predict_us_per_step']:.0f} us + rail commit {med['commit_us_per_step']:.0f} us "
+              f"+ rest {rest:.0f} us; Newton {med['newton_per_step']:.2f}/step, rail iterations "
+              f"{med['rail_iterations_per_evaluation']:.2f}/evaluation, build {med['build_time']:.1f} s")
+        axis = per_step_us[("flexible", "R300 cant 100 mm", "per_step", transients[0])]
+        print(f"per-step cost ratio rail head / axis, R300 flexible creep=per_step (wall): "
+              f"{med['wall_per_second'] / axis[0]:.2f} (cpu {med['cpu_per_second'] / axis[1]:.2f})")
     if set(transients) >= {"relaxation", "steady"}:
         ratios = []
         for kind in kinds:

@@ -44,7 +44,12 @@ load is spread over a contact patch (lateral semi-axis b ~ 4-6 mm at 60 kN) whos
 continuously, so the levers are smoothed over dy by a Gaussian of 1 mm standard deviation: a jump then
 spreads over ~4 mm of dy (de/dy <= ~2, the geometric stiffness a few per cent of the torsional one).
 The width is a modelling choice (of the order of the patch, not fitted to any result).
-Not modelled: the tilt of the rail profile by phi in the contact geometry (phi ~ 1e-4 rad).
+Not modelled: the tilt of the rail profile by phi in the contact geometry.  The contact tables are one-
+dimensional in dy (``contact.kernels``: the wheelset's roll is left out the same way, O(1e-3) rad), but the
+rail's twist is larger: 5.8 mrad under 1.56 kN m at the outer leading wheel's gauge-corner contact at the
+field site (2026-12-18), where a tilt moves the contact point by about phi over the profiles' curvature
+difference, i.e. by a fraction of a millimetre near the gauge corner: a 2-D table (dy, relative roll)
+would be needed.  The translation of the contact point by the twist (h phi, -e phi) is in.
 
 Solve (as ``contact.kernels.flexible_contact_kernel``): the residual per wheel R = F + sum_k L_k^T T_k,
 F = (F_y, F_z, T) on the rail, T_k the contact force on the wheel (track y, z), L_k = [[1, 0, h_k],

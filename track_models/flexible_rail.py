@@ -53,9 +53,11 @@ prediction.
 
 Conventions: track frame of the contact, y to the left, z up (DESIGN Sec. 4); forces ON THE RAIL (a
 wheel load is a negative F_z); arrays indexed [wheelset, side (0 left, 1 right), direction (0 lateral y,
-1 vertical z)].  The rail's torsion is not loaded: the contact forces act on the beam axis (the
+1 vertical z)].  The rail's torsion is not loaded here: the contact forces act on the beam axis (the
 height offsets between shear centre, fastener and contact point are not modelled, as in the paper's
-beam model, ``track_models.discrete``), and there is no longitudinal rail motion.
+beam model, ``track_models.discrete``); ``track_models.head_window.HeadRailWindow``
+(``track.rail_contact_point = "head"``) puts them at the head and loads the torsion.  There is no
+longitudinal rail motion.
 
 The support (spacing, fastener stiffness and damping, radius) is a ``track_models.params.TrackParams``
 (``FlexibleRailParams.support``; ``FlexibleRailParams.from_track`` builds the params from one). This

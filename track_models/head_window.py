@@ -35,12 +35,14 @@ static correction, full modal damping, trapezoidal rule) with three changes:
 
 Not modelled (the limits): the lateral fastener's foot offset, which couples lateral bending and
 torsion also on tangent track (``track_models.rail_head`` models it in the frequency domain: with it the
-static head compliance is larger, the number is quoted in docs/rail_head.md), because it would merge
-the lateral and the vertical-torsional blocks into one; the head-web (cross-section) flexibility (a
+static head compliance is larger: 1.5x static, 1.3-1.8x at 50-100 Hz, 0.84-1.04x at 160-1000 Hz on the
+field-site track, docs/wheelset_fe.md), because it would merge the lateral and the vertical-torsional
+blocks into one; the head-web (cross-section) flexibility (a
 series spring, ``head_web_stiffness``, optional: a static compliance 1 / k_hw added to the lateral
 point residual of every wheel, so it has the residual's backward-difference velocity); the
 u_z-phi cross term of the residual flexibility (``track_models.head_kernels``); the tilt of the rail
-profile by phi in the contact geometry (phi ~ 1e-4 rad); and warping torsion (as ``track_models.
+profile by phi in the contact geometry (``contact.head_kernels``: the twist reached 5.8 mrad under the
+outer leading wheel's gauge-corner contact at the field site); and warping torsion (as ``track_models.
 discrete``).  Only the window rail (``track.rail_model = "window"``) has a loaded head.
 """
 
