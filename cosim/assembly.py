@@ -412,7 +412,8 @@ def build_simulation(scenario, rail_vertical_profile=None, options: CouplingOpti
     mbs = system_container.AddSystem()
     car = build_car(mbs, params, alignment, s_start, speed, gravity=gravity, static_penetration=lowering,
                     wheelset_model=scenario.vehicle.wheelset_model,
-                    wheelset_max_frequency=scenario.vehicle.wheelset_max_frequency)
+                    wheelset_max_frequency=scenario.vehicle.wheelset_max_frequency,
+                    wheelset_motor_inertia=scenario.vehicle.wheelset_motor_inertia)
     if rail_model is not None and not np.allclose(car.wheelset_arc_lengths, stations, atol=0.05):
         raise CosimError(f"wheelset stations {car.wheelset_arc_lengths} m differ from the flexible rail's "
                          f"static set-up {stations} m")

@@ -177,6 +177,10 @@ class VehicleSpec(_Section):
                                "wheelset_ffrf)", "choice", ("rigid", "flexible"))
     wheelset_max_frequency: float = _key(1000.0, "Hz", "flexible wheelsets: free-free elastic modes kept, "
                                          "below this frequency", "float")
+    wheelset_motor_inertia: bool = _key(False, "-", "flexible wheelsets: every axle driven (a motor car), "
+                                        "the motor rotor's reflected inertia J i^2 = 21.6 kg m^2 [ESTIMATE] "
+                                        "at the gear (vehicle_models.wheelset_fe; first torsion 75.0 -> "
+                                        "72.4 Hz); not in the rigid wheelsets", "bool")
 
     def __post_init__(self):
         self._check_types()

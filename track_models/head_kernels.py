@@ -24,6 +24,7 @@ from track_models.modal_kernels import (
     _advance_unit,
     _predict_unit,
     add_residual,
+    committed_bookkeeping,
     hermite_locate,
     quadratic_forms,
     window_coordinates,
@@ -152,20 +153,11 @@ def commit_predict_packed_head(table_f, d_u, d_v, q_re, q_im, v_re, v_im, elemen
                               weights2, rows2, forces, free, compliance, displacement, velocity, loads, g_new,
                               g_new_f):
         return 1
-    for k in range(has_previous.shape[0]):
-        has_previous[k] = 1
-    n = forces.shape[0]
-    for i in range(n):
-        for side in range(2):
-            committed_positions[i, side] = positions[i, side]
-            for d in range(3):
-                last_forces[i, side, d] = forces[i, side, d]
+    committed_bookkeeping(has_previous, committed_positions, positions, last_forces, forces)
     if not window_coordinates(next_positions, origin, length, x):
         return 2
     predict_packed_head(d_u, d_v, q_re, q_im, v_re, v_im, element_rows, twist_rows, residual, a, b, z, g, r,
                         previous, has_previous, x, h, n_elements, dt, sign, element, weights, rows, element2,
                         weights2, rows2, z_re, z_im, free, compliance)
-    for i in range(n):
-        for side in range(2):
-            positions[i, side] = next_positions[i, side]
+    positions[:, :] = next_positions
     return 0

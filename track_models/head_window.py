@@ -201,15 +201,7 @@ class HeadRailWindow(RailWindow):
             self.last_velocity, p.loads, p.g_new, p.g_new_f, p.z_re, p.z_im, self.last_forces,
             self._committed_positions, self.positions, next_positions, self.origin, self.length, self._x,
             p.element_length, p.n_elements, self.time_step, self.twist_sign)
-        if code == 1:
-            raise FlexibleRailError(f"non-finite rail force at the contacts: {forces.reshape(-1)}")
-        if not self._adopted:
-            p.adopt_previous()
-            self._adopted = True
-        if code == 2:
-            self._fused_open = False
-            raise FlexibleRailError(f"non-finite wheel contact position on the flexible rail: "
-                                    f"{next_positions.reshape(-1)}")
+        self._fused_outcome(code, forces, next_positions)
 
     def set_static(self, positions, forces) -> np.ndarray:
         """Both rails in static equilibrium under constant forces (n, 2, 3) (F_y, F_z, T) [N, N m] (or

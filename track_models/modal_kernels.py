@@ -21,7 +21,7 @@ _FAST = {"reassoc", "contract", "nsz", "arcp"}
 __all__ = ["hermite_locate", "quadratic_forms", "weighted_rows", "advance", "advance_state",
            "predict_point_tables", "predict_nodal", "add_residual", "predict_nodal_residual",
            "commit_predicted", "window_coordinates", "predict_packed",
-           "commit_packed", "commit_predict_packed"]
+           "commit_packed", "commit_predict_packed", "committed_bookkeeping"]
 
 
 @numba.njit(cache=True)
@@ -371,20 +371,25 @@ def commit_predict_packed(table_f, d_u, d_v, q_re, q_im, v_re, v_im, element_row
     if not commit_packed(table_f, r, residual, a, b, z, g, previous, element, weights, rows, forces, free,
                          compliance, displacement, velocity, loads, g_new, g_new_f):
         return 1
-    for k in range(has_previous.shape[0]):
-        has_previous[k] = 1
-    n = forces.shape[0]
-    for i in range(n):
-        for side in range(2):
-            committed_positions[i, side] = positions[i, side]
-            for d in range(2):
-                last_forces[i, side, d] = forces[i, side, d]
+    committed_bookkeeping(has_previous, committed_positions, positions, last_forces, forces)
     if not window_coordinates(next_positions, origin, length, x):
         return 2
     predict_packed(d_u, d_v, q_re, q_im, v_re, v_im, element_rows, residual, a, b, z, g, r, previous,
                    has_previous,
                    x, h, n_elements, dt, element, weights, rows, z_re, z_im, free, compliance)
-    for i in range(n):
-        for side in range(2):
-            positions[i, side] = next_positions[i, side]
+    positions[:, :] = next_positions
     return 0
+
+
+@numba.njit(cache=True)
+def committed_bookkeeping(has_previous, committed_positions, positions, last_forces,
+                          forces):  # pragma: no cover - compiled
+    """``RailWindow.commit``'s bookkeeping after a packed commit: every unit has a previous step, the
+    committed positions are the open step's, last_forces = forces (any number of force components)."""
+    for k in range(has_previous.shape[0]):
+        has_previous[k] = 1
+    for i in range(forces.shape[0]):
+        for side in range(2):
+            committed_positions[i, side] = positions[i, side]
+            for d in range(forces.shape[2]):
+                last_forces[i, side, d] = forces[i, side, d]

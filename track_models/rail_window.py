@@ -348,10 +348,16 @@ class RailWindow(FlexibleRail):
             self.last_displacement, self.last_velocity, plan.loads, plan.g_new, plan.g_new_f, plan.z_re,
             plan.z_im, self.last_forces, self._committed_positions, self.positions, next_positions,
             self.origin, self.length, self._x, plan.element_length, plan.n_elements, self.time_step)
+        self._fused_outcome(code, forces, next_positions)
+
+    def _fused_outcome(self, code: int, forces: np.ndarray, next_positions: np.ndarray) -> None:
+        """After a fused step boundary (``commit_predict_packed``'s return code): the plan's static-
+        correction rows adopted once; a non-finite force (1, nothing done) or next position (2, committed
+        but not predicted) raised as a FlexibleRailError."""
         if code == 1:
             raise FlexibleRailError(f"non-finite rail force at the contacts: {forces.reshape(-1)}")
         if not self._adopted:
-            plan.adopt_previous()
+            self._plan.adopt_previous()
             self._adopted = True
         if code == 2:
             self._fused_open = False

@@ -450,7 +450,8 @@ def _spring(mbs, markers, stiffness6, damping6, offset6=(0.0,) * 6, user_functio
 # flexible wheelsets (issue 12)
 # --------------------------------------------------------------------------------------------
 @functools.lru_cache(maxsize=4)
-def _flexible_wheelset_model(mass: float, inertia: tuple, wheel_radius: float, max_frequency: float):
+def _flexible_wheelset_model(mass: float, inertia: tuple, wheel_radius: float, max_frequency: float,
+                             include_motor: bool = False):
     """(WheelsetFE, NonRotatingMass, point cloud) of the car's flexible wheelset, cached per parameter set.
 
     The FE wheelset (``wheelset_fe``, tread radius = r0) calibrated to the parameter set's rigid
@@ -469,7 +470,7 @@ def _flexible_wheelset_model(mass: float, inertia: tuple, wheel_radius: float, m
         raise ValueError(f"the FE wheelset cannot be calibrated to mass {mass} kg and (roll, spin, yaw) "
                          f"{inertia} kg m^2: reached {got.tolist()}")
     rotating, rest = split_rotating(params, keep_axleboxes=True)
-    fe = WheelsetFE(rotating, include_motor=False)
+    fe = WheelsetFE(rotating, include_motor=include_motor)  # the rotor's reflected inertia at the gear
     return fe, rest, symmetric_point_cloud(fe, max_frequency)
 
 
@@ -596,7 +597,7 @@ def _bump_stop_user_function(mbs, clearance: float, stiffness: float, symbolic: 
 def build_car(mbs, params: VehicleParams, alignment: Alignment, s0: float, speed: float,
               gravity: float = STANDARD_GRAVITY, static_penetration: float = 0.0,
               bump_stops: str = "symbolic", wheelset_model: str = "rigid",
-              wheelset_max_frequency: float = 1000.0) -> CarModel:
+              wheelset_max_frequency: float = 1000.0, wheelset_motor_inertia: bool = False) -> CarModel:
     """Build the car in ``mbs`` on ``alignment`` with its LEADING WHEELSET at arc length s0.
 
     mbs : exudyn MainSystem  System to add the items to (not assembled here).
@@ -618,6 +619,8 @@ def build_car(mbs, params: VehicleParams, alignment: Alignment, s0: float, speed
         ObjectFFRFreducedOrder (``wheelset_ffrf``), placed as the rigid one (same frame node type,
         frame, velocity and spin), see ``_flexible_wheelset``.
     wheelset_max_frequency : float  Flexible: free-free elastic modes kept, below this [Hz], > 0.
+    wheelset_motor_inertia : bool  Flexible: each axle driven, the motor rotor's reflected inertia at its
+        gear (``WheelsetFEParams.motor_reflected_inertia``, an ESTIMATE; not in the rigid wheelset).
     Returns a CarModel. Raises ValueError for bad input.
     """
     if not isinstance(params, VehicleParams):
@@ -636,7 +639,8 @@ def build_car(mbs, params: VehicleParams, alignment: Alignment, s0: float, speed
     if wheelset_model == "flexible":
         ws_params = params.wheelset
         flexible_model = _flexible_wheelset_model(float(ws_params.mass), tuple(map(float, ws_params.inertia)),
-                                                  float(params.wheel_radius), float(wheelset_max_frequency))
+                                                  float(params.wheel_radius), float(wheelset_max_frequency),
+                                                  bool(wheelset_motor_inertia))
 
     p = params
     r0 = p.wheel_radius

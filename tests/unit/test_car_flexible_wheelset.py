@@ -302,3 +302,23 @@ def test_bad_input_names_the_value():
         static_modal_coordinates(build_car(exu.SystemContainer().AddSystem(), PARAMS, STRAIGHT, 30.0, 0.0))
     handle = WheelsetHandle(node=0, marker=0, modal_node=1, rim_basis=basis)
     assert handle.n_modes == 3 and not handle.rim_basis.flags.writeable
+
+
+def test_motor_inertia_option_adds_the_reflected_rotor_at_the_gear():
+    """vehicle.wheelset_motor_inertia: the car's FE wheelset with the rotor's reflected inertia J i^2 at the
+    gear: the spin inertia grows by exactly that (mass, roll and yaw unchanged) and the first torsion mode,
+    gear and wheels against each other, drops (75.0 -> 72.4 Hz, docs/wheelset_fe.md)."""
+    args = (PARAMS.wheelset.mass, tuple(PARAMS.wheelset.inertia), PARAMS.wheel_radius, 1000.0)
+    plain = _flexible_wheelset_model(*args)[0]
+    motor = _flexible_wheelset_model(*args, True)[0]
+    a, b = plain.mass_properties(), motor.mass_properties()
+    added = plain.params.motor_reflected_inertia
+    assert added > 0.0
+    assert b["mass"] == pytest.approx(a["mass"], rel=1e-12)
+    assert b["spin"] - a["spin"] == pytest.approx(added, rel=1e-9)
+    assert b["roll"] == pytest.approx(a["roll"], rel=1e-12) and b["yaw"] == pytest.approx(a["yaw"], rel=1e-12)
+    f_plain = plain.modes(200.0)[0]
+    f_motor = motor.modes(200.0)[0]
+    first = lambda f: float(f[f > 1.0][0])  # noqa: E731 - the lowest elastic mode (torsion)
+    assert first(f_plain) == pytest.approx(75.0, abs=0.3)
+    assert first(f_motor) == pytest.approx(72.4, abs=0.3)
