@@ -104,6 +104,7 @@ __all__ = [
     "idealised_section",
     "CHN60_HEAD",
     "head_receptance",
+    "foot_offset_matrices",
     "torsion_receptance",
     "continuous_head_receptance",
     "continuous_head_receptance_of",
@@ -292,7 +293,7 @@ def _frequencies(track: DiscreteTrack, freqs) -> np.ndarray:
     return track._check_frequencies(freqs)
 
 
-def _foot_offset_matrices(track: DiscreteTrack, foot_depth: float) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+def foot_offset_matrices(track: DiscreteTrack, foot_depth: float) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Stiffness and damping to add to the track's so that the lateral fastener acts at u_y - d phi."""
     mesh = track.mesh
     n = mesh.n_dofs
@@ -370,7 +371,7 @@ def head_receptance(track: DiscreteTrack, freqs, x: float, geometry: HeadGeometr
     mats = track.matrices
     k_rail, k_sup, damp, mass = mats["K_rail"], mats["K_support"], mats["C"], mats["M"]
     if foot_coupling and geometry.foot_depth != 0.0:
-        k_off, c_off = _foot_offset_matrices(track, geometry.foot_depth)
+        k_off, c_off = foot_offset_matrices(track, geometry.foot_depth)
         k_sup = k_sup + k_off
         damp = damp + c_off
     free = track.mesh.free_dofs

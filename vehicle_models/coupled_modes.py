@@ -354,12 +354,12 @@ def build_system(
         m_glob[np.ix_(idx, idx)] = mats["M"][f][:, f].toarray()
 
     if foot_coupling and head.foot_depth != 0.0:  # a rail property: also with the contact on the axis
-        from track_models.rail_head import _foot_offset_matrices  # the one place of the foot offset
+        from track_models.rail_head import foot_offset_matrices  # the one place of the foot offset
 
         # rail_head's foot moves u_y - d phi_h; here phi_h = s phi_DT, so its lever on phi_DT is s d
         s_twist = twist_sign(direction, curved=not math.isinf(float(track.radius)))
         for side in SIDES:
-            k_off, _ = _foot_offset_matrices(tracks[side], s_twist * head.foot_depth)
+            k_off, _ = foot_offset_matrices(tracks[side], s_twist * head.foot_depth)
             idx, f = rail_dofs[side], free[side]
             k_glob[np.ix_(idx, idx)] += k_off[f][:, f].toarray()
 
