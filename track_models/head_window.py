@@ -181,11 +181,7 @@ class HeadRailWindow(RailWindow):
                                   self.compliance, self.last_displacement, self.last_velocity, p.loads,
                                   p.g_new, p.g_new_f):
             raise FlexibleRailError(f"non-finite rail force at the contacts: {f.reshape(-1)}")
-        p.adopt_previous()
-        self._fused_open = False
-        self.last_forces[:] = f
-        self._committed_positions[:] = self.positions
-        return self.last_displacement.copy(), self.last_velocity.copy()
+        return self._committed(f)
 
     def commit_and_begin(self, forces: np.ndarray, next_positions: np.ndarray) -> None:
         """`commit` and `begin_step` of the next step in one compiled call (``RailWindow``'s contract)."""

@@ -324,9 +324,14 @@ class RailWindow(FlexibleRail):
                              self.compliance, self.last_displacement, self.last_velocity, plan.loads,
                              plan.g_new, plan.g_new_f):
             raise FlexibleRailError(f"non-finite rail force at the contacts: {f.reshape(-1)}")
-        plan.adopt_previous()
+        return self._committed(f)
+
+    def _committed(self, forces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """After a packed commit with ``forces``: the plan's static-correction rows adopted, the step
+        closed, the forces and positions kept; returns copies of the end-of-step response."""
+        self._plan.adopt_previous()
         self._fused_open = False
-        self.last_forces[:] = f
+        self.last_forces[:] = forces
         self._committed_positions[:] = self.positions
         return self.last_displacement.copy(), self.last_velocity.copy()
 
